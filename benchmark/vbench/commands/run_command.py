@@ -1,0 +1,41 @@
+"""``vbench run FILE``: run (or resume) a scenario and store its results."""
+
+from __future__ import annotations
+
+import click
+from rich.console import Console
+
+from vbench.commands.options import db_option, set_option
+from vbench.errors import RunFailed
+from vbench.plugins import default_registry
+from vbench.results import ResultStore
+from vbench.runner import run_scenario
+from vbench.scenario import load_scenario
+
+
+@click.command()
+@click.argument("scenario_file", type=click.Path(dir_okay=False))
+@set_option
+@click.option("--jobs", "-j", "workers", type=click.IntRange(min=1), default=1,
+              show_default=True, help="Worker processes (more than 1: a local process pool).")
+@click.option("--executor", default=None,
+              help="Executor plugin by name (default: serial for --jobs 1, else process).")
+@db_option
+@click.option("--progress/--no-progress", default=True, help="Show progress bars.")
+def run(scenario_file: str, overrides: tuple[str, ...], workers: int, executor: str | None,
+        db: str, progress: bool) -> int:
+    """Run SCENARIO_FILE: every condition x controller x seed; finished jobs are skipped."""
+    registry = default_registry()
+    scenario = load_scenario(scenario_file, registry, overrides)
+    name = executor or ("serial" if workers == 1 else "process")
+    console = Console(stderr=True)
+    with ResultStore(db) as store:
+        summary = run_scenario(scenario, store, registry, executor=name, workers=workers,
+                               console=console, show_progress=progress)
+    console.print(f"{summary.finished} finished, {summary.failed} failed, "
+                  f"{summary.skipped} skipped (already finished); results in {db}")
+    if not summary.ok:
+        raise RunFailed(f"{summary.failed} job(s) failed; see `vbench results --db {db} "
+                        f"--status failed`; rerun to retry them")
+    return 0
+

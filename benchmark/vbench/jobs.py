@@ -1,0 +1,154 @@
+"""Running one job: build its components from the resolved config, train, test, score.
+
+All randomness comes from the scenario's root seed: job ``i`` draws its training
+stimuli and its controller's generator from ``SeedSequence(root, spawn_key=(i,))``,
+and every job of the scenario shares the test sequence of
+``SeedSequence(root, spawn_key=(TEST_STREAM,))``, so conditions are compared on the
+same stimuli.
+"""
+
+from __future__ import annotations
+
+import platform
+import tempfile
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from vbench.api import Backend, Controller, ControllerContext, JobOutcome, JobReporter
+from vbench.metrics import evaluation_metrics, training_metrics
+from vbench.observation import Eyes, ScheduledPerturbation
+from vbench.plugins import Registry, default_registry
+from vbench.protocol import PhaseRecord, make_schedule, run_phase
+from vbench.scenario import Job, load_texture_set
+from vbench.schema import EvalConfig, TrainConfig
+
+TEST_STREAM = 2**31
+STATE_FILE = "controller_state"
+
+
+@dataclass(frozen=True)
+class JobSeeds:
+    schedule: np.random.SeedSequence
+    controller: np.random.SeedSequence
+    test: np.random.SeedSequence
+
+
+def job_seeds(root: int, index: int) -> JobSeeds:
+    schedule, controller = np.random.SeedSequence(root, spawn_key=(index,)).spawn(2)
+    return JobSeeds(schedule, controller, np.random.SeedSequence(root, spawn_key=(TEST_STREAM,)))
+
+
+@dataclass
+class JobResult:
+    """Metrics, per-iteration series and artifact files of a finished job."""
+
+    metrics: dict[str, float]
+    series: dict[str, np.ndarray]
+    artifacts: dict[str, bytes] = field(default_factory=dict)
+    versions: dict[str, str] = field(default_factory=dict)
+    duration_s: float = 0.0
+
+
+def _build(registry: Registry, kind: str, config: dict[str, Any], *args: Any) -> Any:
+    spec = registry.get(kind, config["name"])
+    return spec.factory(spec.validate(config["params"]), *args)
+
+
+def run_job(job: Job, reporter: JobReporter | None = None,
+            registry: Registry | None = None) -> JobResult:
+    """Train the job's controller, then test it; raise whatever a component raises."""
+    registry = registry or default_registry()
+    config = job.config
+    seeds = job_seeds(config["seed"]["root"], config["seed"]["index"])
+    train_config = TrainConfig.model_validate(config["protocol"]["train"])
+    test_config = EvalConfig.model_validate(config["protocol"]["test"])
+    started = time.perf_counter()
+    backend: Backend = _build(registry, "backend", config["backend"])
+    try:
+        perturbations = [
+            ScheduledPerturbation(item["name"], _build(registry, "perturbation", item,
+                                                       backend.camera), item["onset"])
+            for item in config["perturbations"]]
+        controller: Controller = _build(
+            registry, "controller", config["controller"],
+            ControllerContext(np.random.default_rng(seeds.controller), seeds.controller))
+        eyes = Eyes(backend, perturbations, controller.observation_size)
+        train_set = load_texture_set(registry, config["textures"]["train"])
+        train_schedule = make_schedule(train_config, len(train_set),
+                                       np.random.default_rng(seeds.schedule))
+
+        def progress(phase: str) -> Any:
+            return None if reporter is None else (lambda d, t: reporter(phase, d, t))
+
+        train_started = time.perf_counter()
+        train = run_phase(backend, eyes, controller, train_set, train_schedule, training=True,
+                          progress=progress("train"))
+        train_seconds = time.perf_counter() - train_started
+        metrics = _train_metrics(train, train_config)
+        metrics["train_iterations_per_s"] = train_config.iterations / max(train_seconds, 1e-9)
+        series = _series("train", train)
+        if test_config.enabled:
+            test_set = load_texture_set(registry, config["textures"]["test"])
+            test_schedule = make_schedule(test_config, len(test_set),
+                                          np.random.default_rng(seeds.test))
+            test = run_phase(backend, eyes, controller, test_set, test_schedule,
+                             training=False, progress=progress("test"))
+            metrics.update(evaluation_metrics(test.errors, test_config.stimulus_period))
+            metrics["test_median_raw"] = evaluation_metrics(
+                test.raw_errors, test_config.stimulus_period)["test_median"]
+            series.update(_series("test", test))
+        artifacts = _artifacts(controller)
+    finally:
+        backend.close()
+    return JobResult(metrics, series, artifacts, versions(registry),
+                     time.perf_counter() - started)
+
+
+def _train_metrics(record: PhaseRecord, config: TrainConfig) -> dict[str, float]:
+    metrics = training_metrics(record.errors, config.stimulus_period, config.ame_window)
+    raw = training_metrics(record.raw_errors, config.stimulus_period, config.ame_window)
+    metrics["ame_final_raw"] = raw["ame_final"]
+    return metrics
+
+
+def _series(phase: str, record: PhaseRecord) -> dict[str, np.ndarray]:
+    series = {f"{phase}/error": record.errors, f"{phase}/error_raw": record.raw_errors}
+    series.update({f"{phase}/{name}": values for name, values in record.diagnostics.items()})
+    return series
+
+
+def _artifacts(controller: Controller) -> dict[str, bytes]:
+    with tempfile.TemporaryDirectory(prefix="vbench-") as folder:
+        directory = Path(folder)
+        controller.save_state(directory / STATE_FILE)
+        controller.artifacts(directory)
+        return {path.name: path.read_bytes() for path in sorted(directory.iterdir())
+                if path.is_file()}
+
+
+def versions(registry: Registry) -> dict[str, str]:
+    import numba
+
+    found = {"python": platform.python_version(), "numpy": np.__version__,
+             "numba": numba.__version__}
+    found.update(registry.plugin_versions())
+    return found
+
+
+def execute(job: Job, reporter: JobReporter | None = None) -> JobOutcome:
+    """Run a job with one BLAS thread; turn any failure into an outcome, never raise."""
+    try:
+        with threadpool_limits(limits=1):
+            result = run_job(job, reporter)
+        return JobOutcome(job.key, result=result)
+    except KeyboardInterrupt:
+        raise
+    except BaseException as exc:  # a crashing plugin fails its job, not the sweep
+        return JobOutcome(job.key, error=f"{type(exc).__name__}: {exc}",
+                          traceback=traceback.format_exc())

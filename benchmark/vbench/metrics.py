@@ -1,0 +1,76 @@
+"""The paper's metrics as small pure functions over arrays.
+
+Conventions: ``errors`` is the signed vergence error of every iteration, measured at
+observation time (before the iteration's action); a stimulus lasts ``period``
+iterations, and only its last observation (the 9th iteration after its onset, when
+``period`` is 10) enters the AME.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def stimulus_errors(errors: np.ndarray, period: int) -> np.ndarray:
+    """The absolute error at the last iteration of each complete stimulus."""
+    count = len(errors) // period
+    return np.abs(np.asarray(errors, dtype=np.float64)[period - 1:count * period:period])
+
+
+def window_offsets(window: int) -> tuple[int, int]:
+    """The (first, last) offsets of a centred window: k = -N/2+1 .. N/2 for even N (eq. 8)."""
+    if window < 1:
+        raise ValueError("the AME window must hold at least one stimulus")
+    first = -(window // 2) + 1 if window % 2 == 0 else -(window // 2)
+    return first, first + window - 1
+
+
+def ame_curve(per_stimulus: np.ndarray, window: int) -> np.ndarray:
+    """AME (eq. 8): the centred moving mean of per-stimulus errors over ``window`` stimuli.
+
+    The ends are padded by replicating the first and last values (footnote 3), so
+    the curve has one value per stimulus.
+    """
+    values = np.asarray(per_stimulus, dtype=np.float64)
+    if values.size == 0:
+        return values
+    first, last = window_offsets(window)
+    padded = np.concatenate([np.full(-first, values[0]), values, np.full(last, values[-1])])
+    sums = np.concatenate([[0.0], np.cumsum(padded)])
+    return (sums[window:] - sums[:-window]) / window
+
+
+def box_stats(values: np.ndarray) -> dict[str, float]:
+    """Median, quartiles, Tukey whiskers (1.5 IQR) and mean, as in the paper's Fig. 5."""
+    data = np.asarray(values, dtype=np.float64)
+    q1, median, q3 = np.percentile(data, [25.0, 50.0, 75.0])
+    spread = q3 - q1
+    inside = data[(data >= q1 - 1.5 * spread) & (data <= q3 + 1.5 * spread)]
+    return {"median": float(median), "q1": float(q1), "q3": float(q3),
+            "whisker_low": float(inside.min()), "whisker_high": float(inside.max()),
+            "mean": float(data.mean())}
+
+
+def training_metrics(errors: np.ndarray, period: int, window_iterations: int,
+                     tail_stimuli: int = 1000) -> dict[str, float]:
+    """End-of-training AME, and the mean and median error over the last stimuli."""
+    per_stimulus = stimulus_errors(errors, period)
+    curve = ame_curve(per_stimulus, max(1, window_iterations // period))
+    tail = per_stimulus[-tail_stimuli:]
+    return {"ame_final": float(curve[-1]), "tail_mean": float(tail.mean()),
+            "tail_median": float(np.median(tail))}
+
+
+def evaluation_metrics(errors: np.ndarray, period: int) -> dict[str, float]:
+    """Box statistics of the last-iteration errors of each test stimulus, and of all."""
+    stats = {f"test_{key}": value for key, value in
+             box_stats(stimulus_errors(errors, period)).items()}
+    stats["test_median_all"] = float(np.median(np.abs(errors)))
+    return stats
+
+
+def ame_at(errors: np.ndarray, period: int, window_iterations: int,
+           iterations: list[int]) -> list[float]:
+    """The AME curve at the given training iterations (the stimulus ending there)."""
+    curve = ame_curve(stimulus_errors(errors, period), max(1, window_iterations // period))
+    return [float(curve[min(len(curve), max(1, it // period)) - 1]) for it in iterations]

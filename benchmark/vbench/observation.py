@@ -1,0 +1,101 @@
+"""What the eyes see: a backend's two central windows, the right one through the insults."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from vbench.api import Backend, Box, Perturbation, StereoFrame
+
+EMPTY = np.zeros((0, 0), dtype=np.float32)
+
+
+@dataclass(frozen=True)
+class ScheduledPerturbation:
+    """A perturbation and the training iteration from which it acts."""
+
+    name: str
+    perturbation: Perturbation
+    onset: int = 0
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """The boxes each stage of the right eye's chain needs, last stage first undone."""
+
+    perturbations: tuple[Perturbation, ...]
+    boxes: tuple[Box, ...]  # boxes[0] is rendered; boxes[k + 1] is the output of stage k
+
+
+class Eyes:
+    """Observes a backend through a chain of right-camera perturbations.
+
+    The right eye renders only the source box the chain needs for the window.
+    """
+
+    def __init__(self, backend: Backend, perturbations: Sequence[ScheduledPerturbation],
+                 window: tuple[int, int] | None) -> None:
+        self.backend = backend
+        self.scheduled = tuple(perturbations)
+        self.window = None if window is None else backend.camera.central_box(*window)
+        self._plans: dict[tuple[int, ...], _Plan] = {}
+        self._active: tuple[int, ...] = ()
+        self.set_iteration(0)
+
+    def set_iteration(self, iteration: int | None) -> None:
+        """Switch on the perturbations whose onset has come (None: all of them)."""
+        self._active = tuple(
+            index for index, item in enumerate(self.scheduled)
+            if iteration is None or item.onset <= iteration)
+
+    @property
+    def active(self) -> tuple[Perturbation, ...]:
+        return tuple(self.scheduled[index].perturbation for index in self._active)
+
+    def _plan(self) -> _Plan:
+        plan = self._plans.get(self._active)
+        if plan is None:
+            assert self.window is not None
+            chain = self.active
+            boxes = [self.window]
+            for perturbation in reversed(chain):
+                boxes.append(perturbation.source_box(boxes[-1]))
+            plan = _Plan(chain, tuple(reversed(boxes)))
+            self._plans[self._active] = plan
+        return plan
+
+    def observe(self) -> StereoFrame:
+        """The current stereo frame (empty arrays when the controller needs no window)."""
+        if self.window is None:
+            return StereoFrame(EMPTY, EMPTY)
+        left = self.backend.render("left", self.window)
+        plan = self._plan()
+        right = self.backend.render("right", plan.boxes[0])
+        for stage, perturbation in enumerate(plan.perturbations):
+            right = perturbation.apply(right, plan.boxes[stage], plan.boxes[stage + 1])
+        return StereoFrame(left, np.asarray(right, dtype=np.float32))
+
+    def full_frame(self) -> StereoFrame:
+        """Both whole images, the right one perturbed (for figures, not for the hot loop)."""
+        sensor = self.backend.camera.sensor
+        saved, self.window, saved_plans = self.window, sensor, self._plans
+        self._plans = {}
+        try:
+            return self.observe()
+        finally:
+            self.window, self._plans = saved, saved_plans
+
+    def target_vergence_deg(self) -> tuple[float, float]:
+        """(compensated, nominal) target vergence for the current stimulus.
+
+        The nominal target alpha* fixates the stimulus centre; the compensated one is
+        where the active perturbations move the zero-disparity vergence (pan).
+        """
+        nominal = self.backend.target_vergence_deg()
+        target = nominal
+        for perturbation in self.active:
+            target = perturbation.zero_disparity_vergence_deg(
+                target, self.backend.depth_m, self.backend.camera)
+        return target, nominal

@@ -1,0 +1,237 @@
+"""The results store: one embedded SQLite file.
+
+A run row holds the job's identity (its key: a hash of the resolved config), the
+full config, the versions of every plugin, the git revision, status, metrics and
+timing; series (zlib-compressed arrays) and artifacts (files) hang off it. Every
+write commits at once, so a crash loses no finished run.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+import sqlite3
+import zlib
+from collections.abc import Iterator
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vbench.errors import VbenchError
+from vbench.scenario import Job
+
+SCHEMA_VERSION = 1
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS runs (
+    id INTEGER PRIMARY KEY,
+    job_key TEXT NOT NULL UNIQUE,
+    scenario TEXT NOT NULL,
+    scenario_file TEXT,
+    condition_id TEXT NOT NULL,
+    controller TEXT NOT NULL,
+    controller_plugin TEXT,
+    backend TEXT NOT NULL,
+    seed_index INTEGER NOT NULL,
+    root_seed INTEGER NOT NULL,
+    status TEXT NOT NULL CHECK (status IN ('running', 'finished', 'failed')),
+    config_json TEXT NOT NULL,
+    metrics_json TEXT,
+    versions_json TEXT,
+    git_revision TEXT,
+    error TEXT,
+    traceback TEXT,
+    host TEXT,
+    started_at TEXT,
+    finished_at TEXT,
+    duration_s REAL
+);
+CREATE INDEX IF NOT EXISTS runs_by_scenario ON runs (scenario, condition_id, controller);
+CREATE TABLE IF NOT EXISTS series (
+    run_id INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
+    name TEXT NOT NULL,
+    dtype TEXT NOT NULL,
+    length INTEGER NOT NULL,
+    data BLOB NOT NULL,
+    PRIMARY KEY (run_id, name)
+);
+CREATE TABLE IF NOT EXISTS artifacts (
+    run_id INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
+    name TEXT NOT NULL,
+    data BLOB NOT NULL,
+    PRIMARY KEY (run_id, name)
+);
+"""
+
+
+@dataclass(frozen=True)
+class RunRow:
+    """A run as stored."""
+
+    id: int
+    job_key: str
+    scenario: str
+    condition: str
+    controller: str
+    backend: str
+    seed_index: int
+    status: str
+    metrics: dict[str, float]
+    config: dict[str, Any]
+    versions: dict[str, str]
+    git_revision: str | None
+    error: str | None
+    duration_s: float | None
+    finished_at: str | None
+
+
+def _now() -> str:
+    return datetime.now(UTC).isoformat(timespec="seconds")
+
+
+class ResultStore:
+    """Reads and writes runs in one SQLite database file."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._db = sqlite3.connect(self.path)
+            self._db.execute("PRAGMA journal_mode=WAL")
+            self._db.execute("PRAGMA foreign_keys=ON")
+            self._db.executescript(SCHEMA)
+            self._check_version()
+        except sqlite3.DatabaseError as exc:
+            raise VbenchError(f"{self.path}: not a usable vbench results database ({exc})") \
+                from None
+        except OSError as exc:
+            raise VbenchError(f"{self.path}: cannot open results database ({exc})") from None
+
+    def _check_version(self) -> None:
+        row = self._db.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
+        if row is None:
+            with self._db:
+                self._db.execute("INSERT INTO meta VALUES ('schema', ?)", (str(SCHEMA_VERSION),))
+        elif int(row[0]) != SCHEMA_VERSION:
+            raise VbenchError(f"{self.path}: results schema {row[0]}, this vbench reads "
+                              f"{SCHEMA_VERSION}")
+
+    def close(self) -> None:
+        self._db.close()
+
+    def __enter__(self) -> ResultStore:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # --- writing ---------------------------------------------------------------------
+
+    def finished_keys(self) -> set[str]:
+        rows = self._db.execute("SELECT job_key FROM runs WHERE status = 'finished'")
+        return {key for (key,) in rows}
+
+    def _upsert(self, job: Job, scenario_file: str, **columns: Any) -> int:
+        config = job.config
+        values = {
+            "job_key": job.key, "scenario": job.scenario, "scenario_file": scenario_file,
+            "condition_id": job.condition, "controller": job.controller,
+            "controller_plugin": config["controller"]["name"],
+            "backend": config["backend"]["name"], "seed_index": job.seed_index,
+            "root_seed": config["seed"]["root"],
+            "config_json": json.dumps(config, sort_keys=True), "host": socket.gethostname(),
+            **columns}
+        names = ", ".join(values)
+        marks = ", ".join("?" for _ in values)
+        updates = ", ".join(f"{name} = excluded.{name}" for name in values if name != "job_key")
+        self._db.execute(f"INSERT INTO runs ({names}) VALUES ({marks}) "
+                         f"ON CONFLICT (job_key) DO UPDATE SET {updates}", tuple(values.values()))
+        (run_id,) = self._db.execute("SELECT id FROM runs WHERE job_key = ?",
+                                     (job.key,)).fetchone()
+        return int(run_id)
+
+    def record_started(self, job: Job, scenario_file: str, git_revision: str | None) -> None:
+        with self._db:
+            run_id = self._upsert(job, scenario_file, status="running", started_at=_now(),
+                                  git_revision=git_revision, error=None, traceback=None,
+                                  metrics_json=None, finished_at=None, duration_s=None)
+            self._db.execute("DELETE FROM series WHERE run_id = ?", (run_id,))
+            self._db.execute("DELETE FROM artifacts WHERE run_id = ?", (run_id,))
+
+    def record_finished(self, job: Job, scenario_file: str, git_revision: str | None,
+                        metrics: dict[str, float], series: dict[str, np.ndarray],
+                        artifacts: dict[str, bytes], versions: dict[str, str],
+                        duration_s: float) -> int:
+        with self._db:
+            run_id = self._upsert(
+                job, scenario_file, status="finished", metrics_json=json.dumps(metrics),
+                versions_json=json.dumps(versions, sort_keys=True), git_revision=git_revision,
+                error=None, traceback=None, finished_at=_now(), duration_s=duration_s)
+            self._db.execute("DELETE FROM series WHERE run_id = ?", (run_id,))
+            self._db.execute("DELETE FROM artifacts WHERE run_id = ?", (run_id,))
+            self._db.executemany(
+                "INSERT INTO series VALUES (?, ?, ?, ?, ?)",
+                [(run_id, name, str(array.dtype), int(array.size),
+                  zlib.compress(np.ascontiguousarray(array).tobytes(), 6))
+                 for name, array in series.items()])
+            self._db.executemany("INSERT INTO artifacts VALUES (?, ?, ?)",
+                                 [(run_id, name, data) for name, data in artifacts.items()])
+        return run_id
+
+    def record_failed(self, job: Job, scenario_file: str, git_revision: str | None,
+                      error: str, traceback: str | None) -> None:
+        with self._db:
+            self._upsert(job, scenario_file, status="failed", error=error, traceback=traceback,
+                         git_revision=git_revision, finished_at=_now())
+
+    # --- reading ---------------------------------------------------------------------
+
+    def runs(self, scenario: str | None = None, status: str | None = None) -> list[RunRow]:
+        query = ("SELECT id, job_key, scenario, condition_id, controller, backend, seed_index, "
+                 "status, metrics_json, config_json, versions_json, git_revision, error, "
+                 "duration_s, finished_at FROM runs")
+        clauses, args = [], []
+        if scenario is not None:
+            clauses.append("scenario = ?")
+            args.append(scenario)
+        if status is not None:
+            clauses.append("status = ?")
+            args.append(status)
+        if clauses:
+            query += " WHERE " + " AND ".join(clauses)
+        query += " ORDER BY scenario, condition_id, controller, seed_index, id"
+        return [RunRow(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7],
+                       json.loads(row[8] or "{}"), json.loads(row[9]),
+                       json.loads(row[10] or "{}"), row[11], row[12], row[13], row[14])
+                for row in self._db.execute(query, args)]
+
+    def series_names(self, run_id: int) -> list[str]:
+        rows = self._db.execute("SELECT name FROM series WHERE run_id = ? ORDER BY name",
+                                (run_id,))
+        return [name for (name,) in rows]
+
+    def series(self, run_id: int, name: str) -> np.ndarray:
+        row = self._db.execute("SELECT dtype, length, data FROM series WHERE run_id = ? "
+                               "AND name = ?", (run_id, name)).fetchone()
+        if row is None:
+            raise VbenchError(f"run {run_id} has no series '{name}'")
+        dtype, length, data = row
+        array = np.frombuffer(zlib.decompress(data), dtype=np.dtype(dtype))
+        if array.size != length:
+            raise VbenchError(f"run {run_id}: series '{name}' is corrupt")
+        return array
+
+    def artifact(self, run_id: int, name: str) -> bytes:
+        row = self._db.execute("SELECT data FROM artifacts WHERE run_id = ? AND name = ?",
+                               (run_id, name)).fetchone()
+        if row is None:
+            raise VbenchError(f"run {run_id} has no artifact '{name}'")
+        return bytes(row[0])
+
+    def artifact_names(self, run_id: int) -> Iterator[str]:
+        rows = self._db.execute("SELECT name FROM artifacts WHERE run_id = ? ORDER BY name",
+                                (run_id,))
+        return (name for (name,) in rows)

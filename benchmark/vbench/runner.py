@@ -1,0 +1,157 @@
+"""The runner: a scenario's jobs -> an executor -> the results store, with progress bars.
+
+Finished jobs (same resolved config, same seed) are skipped, so rerunning an
+interrupted scenario resumes it. Each outcome is stored the moment it arrives.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+import vbench
+from vbench.api import ExecutorOptions, JobOutcome
+from vbench.jobs import JobResult, execute
+from vbench.plugins import Registry
+from vbench.results import ResultStore
+from vbench.scenario import Job, Scenario
+
+HEADLINE_METRICS = ("ame_final", "tail_median", "test_median")
+
+
+@dataclass
+class RunSummary:
+    """What a run of a scenario did."""
+
+    total: int
+    skipped: int
+    finished: int = 0
+    failed: int = 0
+
+    @property
+    def ok(self) -> bool:
+        return self.failed == 0
+
+
+def git_revision() -> str | None:
+    """The git revision of the vbench source tree (``-dirty`` if modified), if any."""
+    source = Path(vbench.__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "-C", str(source), "rev-parse", "HEAD"],
+                              capture_output=True, text=True, timeout=10, check=True).stdout
+        dirty = subprocess.run(["git", "-C", str(source), "status", "--porcelain",
+                                "--untracked-files=no"], capture_output=True, text=True,
+                               timeout=10, check=True).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head.strip() + ("-dirty" if dirty.strip() else "")
+
+
+def artifact_directory(store: ResultStore, job: Job) -> Path:
+    """Where a run's files go: beside the database, by scenario, condition, controller, seed."""
+    return (store.path.parent / "artifacts" / job.scenario / job.condition / job.controller
+            / f"seed{job.seed_index}")
+
+
+class _ProgressView:
+    """Rich progress bars: one for the jobs, one per running job."""
+
+    def __init__(self, console: Console, total: int, enabled: bool) -> None:
+        self.progress = Progress(
+            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TimeElapsedColumn(), TimeRemainingColumn(), console=console,
+            disable=not enabled, transient=True)
+        self.overall = self.progress.add_task("jobs", total=total)
+        self.tasks: dict[str, TaskID] = {}
+        self.titles: dict[str, str] = {}
+
+    def __enter__(self) -> _ProgressView:
+        self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.__exit__(None, None, None)
+
+    def update(self, key: str, phase: str, done: int, total: int) -> None:
+        description = f"  {self.titles.get(key, key)}: {phase}"
+        task = self.tasks.get(key)
+        if task is None:
+            task = self.tasks[key] = self.progress.add_task(description, total=total)
+        self.progress.update(task, description=description, completed=done, total=total)
+
+    def finish(self, key: str) -> None:
+        task = self.tasks.pop(key, None)
+        if task is not None:
+            self.progress.remove_task(task)
+        self.progress.advance(self.overall)
+
+
+def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
+                 executor: str = "serial", workers: int = 1, console: Console | None = None,
+                 show_progress: bool = True) -> RunSummary:
+    """Run every unfinished job of ``scenario``; store each outcome as it arrives."""
+    console = console or Console(stderr=True)
+    jobs = scenario.jobs()
+    finished = store.finished_keys()
+    todo = [job for job in jobs if job.key not in finished]
+    summary = RunSummary(total=len(jobs), skipped=len(jobs) - len(todo))
+    console.print(f"[bold]{scenario.name}[/]: {len(jobs)} job(s) "
+                  f"({len(scenario.conditions)} condition(s) x controllers x "
+                  f"{scenario.seeds} seed(s)); {summary.skipped} already finished")
+    if not todo:
+        return summary
+    spec = registry.get("executor", executor)
+    runner = spec.factory(ExecutorOptions(workers=workers))
+    revision = git_revision()
+    by_key = {job.key: job for job in todo}
+    for job in todo:
+        store.record_started(job, scenario.path, revision)
+
+    with _ProgressView(console, len(todo), show_progress and console.is_terminal) as view:
+        view.titles = {job.key: job.title for job in todo}
+
+        def on_outcome(outcome: JobOutcome) -> None:
+            job = by_key[outcome.key]
+            view.finish(job.key)
+            if outcome.error is None and isinstance(outcome.result, JobResult):
+                _store_result(store, scenario, job, outcome.result, revision)
+                summary.finished += 1
+                console.print(f"[green]done[/] {job.title}: "
+                              f"{_headline(outcome.result)} ({outcome.result.duration_s:.1f} s)")
+            else:
+                store.record_failed(job, scenario.path, revision, outcome.error or "failed",
+                                    outcome.traceback)
+                summary.failed += 1
+                console.print(f"[red]failed[/] {job.title}: {outcome.error}")
+
+        runner.run(todo, execute, on_outcome, view.update)
+    return summary
+
+
+def _store_result(store: ResultStore, scenario: Scenario, job: Job, result: JobResult,
+                  revision: str | None) -> None:
+    store.record_finished(job, scenario.path, revision, result.metrics, result.series,
+                          result.artifacts, result.versions, result.duration_s)
+    if result.artifacts:
+        directory = artifact_directory(store, job)
+        directory.mkdir(parents=True, exist_ok=True)
+        for name, data in result.artifacts.items():
+            (directory / name).write_bytes(data)
+
+
+def _headline(result: JobResult) -> str:
+    parts = [f"{name}={result.metrics[name]:.3f}" for name in HEADLINE_METRICS
+             if name in result.metrics]
+    return ", ".join(parts)

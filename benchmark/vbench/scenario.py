@@ -1,0 +1,320 @@
+"""Scenario files: TOML -> validated conditions -> jobs (condition x controller x seed).
+
+Loading a scenario reads the file, applies ``--set`` overrides, validates the core
+schema, expands ``[[conditions]]`` and the ``[sweep]`` grid into conditions with
+stable ids, and lets each plugin validate its own ``params``. Any problem becomes one
+:class:`~vbench.errors.ScenarioError` listing every bad key, with the file name.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import re
+import tomllib
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from vbench.api import TextureSet
+from vbench.dotted import deep_merge, flatten, parse_assignment, set_dotted
+from vbench.errors import ComponentError, ScenarioError
+from vbench.plugins import Registry
+from vbench.schema import CONDITION_SECTIONS, ScenarioDocument
+from vbench.validation import describe_errors, did_you_mean
+
+DEFAULT_CONDITION = "default"
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run: a condition, a controller and a seed, with its fully resolved config."""
+
+    key: str
+    scenario: str
+    condition: str
+    controller: str
+    seed_index: int
+    config: dict[str, Any]
+
+    @property
+    def title(self) -> str:
+        return f"{self.condition} / {self.controller} / seed {self.seed_index}"
+
+
+@dataclass(frozen=True)
+class Condition:
+    """A point of the scenario's grid: its id, what it changed, and its resolved config."""
+
+    id: str
+    assignments: dict[str, Any]
+    config: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario, ready to expand into jobs."""
+
+    name: str
+    path: str
+    description: str
+    seeds: int
+    seed: int
+    conditions: tuple[Condition, ...]
+    overrides: tuple[str, ...] = field(default=())
+
+    def jobs(self) -> list[Job]:
+        """Every job, in a stable order: condition, controller, seed."""
+        jobs = []
+        for condition in self.conditions:
+            for controller in condition.config["controllers"]:
+                for index in range(self.seeds):
+                    config = {key: value for key, value in condition.config.items()
+                              if key != "controllers"}
+                    config.update(scenario=self.name, condition=condition.id,
+                                  controller=controller,
+                                  seed={"root": self.seed, "index": index})
+                    jobs.append(Job(job_key(config), self.name, condition.id,
+                                    controller["label"], index, config))
+        return jobs
+
+
+def job_key(config: dict[str, Any]) -> str:
+    """A stable hash of a job's resolved config: the identity used to resume."""
+    canonical = json.dumps(config, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode()).hexdigest()[:20]
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: scenario file not found") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read scenario file: {exc}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: invalid TOML: {exc}") from None
+
+
+def load_scenario(path: str | Path, registry: Registry,
+                  overrides: Sequence[str] = ()) -> Scenario:
+    """Read, override, validate and expand a scenario file."""
+    source = Path(path)
+    raw = read_toml(source)
+    for text in overrides:
+        key, value = parse_assignment(text)
+        try:
+            set_dotted(raw, key, value)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{source}: --set {text}: {exc}") from None
+    return build_scenario(raw, registry, source=str(source), overrides=tuple(overrides))
+
+
+def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<scenario>",
+                   overrides: tuple[str, ...] = ()) -> Scenario:
+    """Validate a parsed scenario document and expand it."""
+    document = _validate_document(raw, source, "")
+    name = document.scenario.name or _name_from(source)
+    conditions = []
+    seen: dict[str, dict[str, Any]] = {}
+    problems: list[str] = []
+    for condition_id, assignments, condition_raw in _expand(raw, document, source):
+        where = f" [condition {condition_id}]"
+        if condition_id in seen:
+            raise ScenarioError(f"{source}{where}: two conditions share the id "
+                                f"'{condition_id}'; name them apart")
+        try:
+            resolved = _resolve(_validate_document(condition_raw, source, where), registry)
+        except _Problems as exc:
+            problems.extend(f"{source}{where}: {line}" for line in exc.lines)
+            continue
+        seen[condition_id] = resolved
+        conditions.append(Condition(condition_id, assignments, resolved))
+    if problems:
+        raise ScenarioError("\n".join(_dedupe(problems)))
+    header = document.scenario
+    return Scenario(name, source, header.description, header.seeds, header.seed,
+                    tuple(conditions), overrides)
+
+
+class _Problems(Exception):
+    def __init__(self, lines: list[str]) -> None:
+        super().__init__("\n".join(lines))
+        self.lines = lines
+
+
+def _validate_document(raw: dict[str, Any], source: str, where: str) -> ScenarioDocument:
+    try:
+        return ScenarioDocument.model_validate(raw)
+    except ValidationError as exc:
+        lines = describe_errors(exc, ScenarioDocument)
+        unknown_sections = [key for key in raw if key not in ScenarioDocument.model_fields]
+        for key in unknown_sections:
+            lines = [line if not line.startswith(f"{key}: unknown key") else
+                     f"{key}: unknown section" + did_you_mean(key, list(
+                         ScenarioDocument.model_fields)) for line in lines]
+        raise ScenarioError("\n".join(f"{source}{where}: {line}" for line in lines)) from None
+
+
+def _name_from(source: str) -> str:
+    stem = Path(source).stem
+    return re.sub(r"[^A-Za-z0-9_.+=,-]", "-", stem) or "scenario"
+
+
+# --- conditions and sweeps -------------------------------------------------------------
+
+def _expand(raw: dict[str, Any], document: ScenarioDocument,
+            source: str) -> list[tuple[str, dict[str, Any], dict[str, Any]]]:
+    """(condition id, assignments, raw document) for every point of the grid."""
+    base = {key: value for key, value in raw.items() if key not in ("sweep", "conditions")}
+    named = _named_conditions(document.conditions, source) or [(None, {})]
+    grid = _sweep_grid(raw.get("sweep", {}), source)
+    points = []
+    for (named_id, override), assignments in itertools.product(named, grid):
+        condition = deep_merge(copy.deepcopy(base), copy.deepcopy(override))
+        for key, value in assignments:
+            try:
+                set_dotted(condition, key, copy.deepcopy(value))
+            except ScenarioError as exc:
+                raise ScenarioError(f"{source}: sweep: {exc}") from None
+        sweep_id = _sweep_id(assignments)
+        condition_id = ",".join(part for part in (named_id, sweep_id) if part)
+        changed = dict(assignments)
+        if named_id:
+            changed = {"condition": named_id, **changed}
+        points.append((condition_id or DEFAULT_CONDITION, changed, condition))
+    return points
+
+
+def _named_conditions(conditions: list[dict[str, Any]],
+                      source: str) -> list[tuple[str | None, dict[str, Any]]]:
+    named: list[tuple[str | None, dict[str, Any]]] = []
+    for index, entry in enumerate(conditions):
+        entry = dict(entry)
+        condition_id = entry.pop("id", None)
+        if not isinstance(condition_id, str) or not re.match(r"^[A-Za-z0-9][\w.+=-]*$",
+                                                             condition_id):
+            raise ScenarioError(f"{source}: conditions.{index}.id: every condition needs an id "
+                                f"of letters, digits and _.+=- (got {condition_id!r})")
+        for key in entry:
+            if key not in CONDITION_SECTIONS:
+                raise ScenarioError(
+                    f"{source}: conditions.{index}.{key}: a condition may override only "
+                    f"{', '.join(CONDITION_SECTIONS)}" + did_you_mean(key, CONDITION_SECTIONS))
+        named.append((condition_id, entry))
+    return named
+
+
+def _sweep_grid(sweep: dict[str, Any], source: str) -> list[list[tuple[str, Any]]]:
+    axes = []
+    for key, values in flatten(sweep):
+        if key.split(".")[0] in ("scenario", "sweep", "conditions"):
+            raise ScenarioError(f"{source}: sweep.{key}: cannot sweep the scenario header, "
+                                f"the sweep or the conditions")
+        if not isinstance(values, list) or not values:
+            raise ScenarioError(f"{source}: sweep.{key}: expected a non-empty list of values")
+        axes.append([(key, value) for value in values])
+    return [list(point) for point in itertools.product(*axes)] if axes else [[]]
+
+
+def _sweep_id(assignments: list[tuple[str, Any]]) -> str:
+    """``angle=2,sigma=4``: the last named segment of each key, or all of it if ambiguous."""
+    shorts = [next((s for s in reversed(key.split(".")) if not s.isdigit()), key)
+              for key, _ in assignments]
+    parts = []
+    for (key, value), short in zip(assignments, shorts, strict=True):
+        label = short if shorts.count(short) == 1 else key
+        parts.append(f"{label}={_format_value(value)}")
+    return ",".join(parts)
+
+
+def _format_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return f"{value:g}"
+    if isinstance(value, str) and re.match(r"^[\w.+-]+$", value):
+        return value
+    if isinstance(value, list) and not value:
+        return "none"
+    if isinstance(value, list) and all(isinstance(v, dict) and "name" in v for v in value):
+        return "+".join(_component_slug(v) for v in value)
+    digest = hashlib.sha1(json.dumps(value, sort_keys=True).encode()).hexdigest()[:8]
+    return digest
+
+
+def _component_slug(component: dict[str, Any]) -> str:
+    params = component.get("params", {})
+    values = "-".join(_format_value(v) for v in params.values()
+                      if isinstance(v, int | float | str))
+    return f"{component['name']}{values}"
+
+
+# --- components --------------------------------------------------------------------------
+
+def _resolve(document: ScenarioDocument, registry: Registry) -> dict[str, Any]:
+    """The JSON config of a condition, every component's params validated by its plugin."""
+    problems: list[str] = []
+
+    def params(kind: str, location: str, name: str, raw: dict[str, Any]) -> dict[str, Any]:
+        try:
+            spec = registry.get(kind, name)
+        except ComponentError as exc:
+            problems.append(f"{location}.name: {exc}")
+            return raw
+        try:
+            model: BaseModel = spec.validate(raw)
+        except ValidationError as exc:
+            problems.extend(describe_errors(exc, spec.params, prefix=(*location.split("."),
+                                                                      "params")))
+            return raw
+        return model.model_dump(mode="json")
+
+    for role in ("train", "test"):
+        try:
+            load_texture_set(registry, getattr(document.textures, role))
+        except ComponentError as exc:
+            problems.append(f"textures.{role}: {exc}")
+    config: dict[str, Any] = {
+        "backend": {"name": document.backend.name,
+                    "params": params("backend", "backend", document.backend.name,
+                                     document.backend.params)},
+        "textures": document.textures.model_dump(mode="json"),
+        "protocol": document.protocol.model_dump(mode="json"),
+        "perturbations": [
+            {"name": p.name, "onset": p.onset,
+             "params": params("perturbation", f"perturbations.{i}", p.name, p.params)}
+            for i, p in enumerate(document.perturbations)],
+        "controllers": [
+            {"name": c.name, "label": c.display_label,
+             "params": params("controller", f"controllers.{i}", c.name, c.params)}
+            for i, c in enumerate(document.controllers)],
+    }
+    train_iterations = document.protocol.train.iterations
+    for index, perturbation in enumerate(document.perturbations):
+        if perturbation.onset >= train_iterations:
+            problems.append(f"perturbations.{index}.onset: {perturbation.onset} is not before "
+                            f"the end of training ({train_iterations} iterations)")
+    if problems:
+        raise _Problems(problems)
+    return config
+
+
+def load_texture_set(registry: Registry, reference: str) -> TextureSet:
+    """The texture set named ``"name"`` or ``"name:argument"``."""
+    name, _, argument = reference.partition(":")
+    texture_set = registry.get("texture_set", name).factory(argument or None)
+    if not isinstance(texture_set, TextureSet) or len(texture_set) == 0:
+        raise ComponentError(f"texture set '{reference}' is empty")
+    return texture_set
+
+
+def _dedupe(lines: list[str]) -> list[str]:
+    return list(dict.fromkeys(lines))

@@ -1,0 +1,139 @@
+"""The scenario file schema: frozen pydantic models, unknown keys are errors.
+
+Component ``params`` tables are left as dictionaries here; each plugin validates its
+own (see :mod:`vbench.scenario`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.+=,-]*$"
+
+
+class StrictModel(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ComponentConfig(StrictModel):
+    """A plugin component by registered name, with its parameters."""
+
+    name: str = Field(min_length=1)
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+class PerturbationConfig(ComponentConfig):
+    """A right-camera insult and the training iteration at which it strikes."""
+
+    onset: int = Field(0, ge=0, description="training iteration from which it acts")
+
+
+class ControllerConfig(ComponentConfig):
+    """A controller to score; ``label`` tells two of the same plugin apart."""
+
+    label: str | None = Field(None, pattern=NAME_PATTERN)
+
+    @property
+    def display_label(self) -> str:
+        return self.label or self.name
+
+
+class TexturesConfig(StrictModel):
+    """Texture sets by name (``"name"`` or ``"name:argument"``, e.g. ``"folder:/data"``)."""
+
+    train: str = "natural"
+    test: str = "natural-holdout"
+
+
+class PhaseConfig(StrictModel):
+    """A run of stimuli: a new depth and vergence reset every ``stimulus_period``."""
+
+    iterations: int = Field(ge=1, le=100_000_000)
+    stimulus_period: int = Field(10, ge=1, le=100_000)
+    texture_period: int = Field(ge=1)
+    depth_range: tuple[float, float] = (0.5, 2.0)
+    initial_vergence: tuple[float, float] = (1.0, 16.0)
+    integer_initial_vergence: bool = Field(
+        True, description="reset to a whole number of degrees (the original code)")
+
+    @model_validator(mode="after")
+    def _check(self) -> PhaseConfig:
+        if self.texture_period % self.stimulus_period:
+            raise ValueError(f"texture_period ({self.texture_period}) must be a multiple of "
+                             f"stimulus_period ({self.stimulus_period})")
+        if self.iterations < self.stimulus_period:
+            raise ValueError("iterations must cover at least one stimulus_period")
+        low, high = self.depth_range
+        if not 0.0 < low <= high:
+            raise ValueError(f"depth_range must satisfy 0 < min <= max, got {[low, high]}")
+        low, high = self.initial_vergence
+        if not low <= high:
+            raise ValueError(f"initial_vergence must satisfy min <= max, got {[low, high]}")
+        if self.integer_initial_vergence and int(high) < low:
+            raise ValueError(f"initial_vergence {[low, high]} holds no whole degree")
+        return self
+
+
+class TrainConfig(PhaseConfig):
+    """Online learning (MODEL.md's schedule), scored by the AME of eq. 8."""
+
+    iterations: int = Field(100_000, ge=1, le=100_000_000)
+    texture_period: int = Field(10, ge=1)
+    ame_window: int = Field(500, ge=1, description="AME window in iterations (N of eq. 8)")
+
+    @model_validator(mode="after")
+    def _check_window(self) -> TrainConfig:
+        if self.ame_window % self.stimulus_period:
+            raise ValueError(f"ame_window ({self.ame_window}) must be a multiple of "
+                             f"stimulus_period ({self.stimulus_period})")
+        return self
+
+
+class EvalConfig(PhaseConfig):
+    """The greedy test: frozen learning, held-out textures, the same sequence for all."""
+
+    enabled: bool = True
+    iterations: int = Field(1000, ge=1, le=100_000_000)
+    texture_period: int = Field(200, ge=1)
+
+
+class ProtocolConfig(StrictModel):
+    train: TrainConfig = Field(default_factory=TrainConfig)
+    test: EvalConfig = Field(default_factory=EvalConfig)
+
+
+class ScenarioHeader(StrictModel):
+    name: str | None = Field(None, pattern=NAME_PATTERN)
+    description: str = ""
+    seeds: int = Field(1, ge=1, le=10_000, description="runs per condition and controller")
+    seed: int = Field(0, ge=0, description="entropy of the scenario's SeedSequence")
+
+
+class ScenarioDocument(StrictModel):
+    """A whole scenario file."""
+
+    scenario: ScenarioHeader = Field(default_factory=ScenarioHeader)
+    backend: ComponentConfig = Field(default_factory=lambda: ComponentConfig(name="planar"))
+    textures: TexturesConfig = Field(default_factory=TexturesConfig)
+    protocol: ProtocolConfig = Field(default_factory=ProtocolConfig)
+    perturbations: list[PerturbationConfig] = Field(default_factory=list)
+    controllers: list[ControllerConfig] = Field(min_length=1)
+    sweep: dict[str, list[Any]] = Field(default_factory=dict)
+    conditions: list[dict[str, Any]] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _unique_labels(self) -> ScenarioDocument:
+        seen: set[str] = set()
+        for controller in self.controllers:
+            label = controller.display_label
+            if label in seen:
+                raise ValueError(f"two controllers are labelled '{label}'; give each a "
+                                 f"distinct label")
+            seen.add(label)
+        return self
+
+
+#: Top-level sections a ``[[conditions]]`` entry may override.
+CONDITION_SECTIONS = ("backend", "textures", "protocol", "perturbations", "controllers")

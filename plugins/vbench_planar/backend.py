@@ -1,0 +1,191 @@
+"""The planar backend: a fronto-parallel textured square seen by two verging pinhole eyes.
+
+Head frame: x right, y down, z forward, origin between the eyes; the plane is Z = d.
+The left eye sits at (-b/2, 0, 0) and turns toward +x by alpha/2 (camera-to-world
+rotation R_y(+alpha/2)); the right eye is its mirror image. A texel (s, t) of the
+texture maps to the image by the plane-induced homography H = K R^T (M - C e3^T),
+where M maps texel coordinates onto the plane and C is the eye's centre. Rendering
+inverts H per pixel, so it is exact up to the texture sampling (trilinear, from a
+pyramid level chosen by depth, the same for both eyes).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from vbench.api import (
+    Backend,
+    Box,
+    CameraModel,
+    ComponentError,
+    Eye,
+    Params,
+    Texture,
+    gaussian_pyramid,
+    rotation_y,
+)
+from vbench_planar.sampler import render_general, render_separable
+
+
+class PlanarParams(Params):
+    """Parameters of the planar backend (defaults: the iCub of the paper)."""
+
+    width: int = Field(320, ge=16, le=4096, description="image width, px")
+    height: int = Field(240, ge=16, le=4096, description="image height, px")
+    focal_px: float = Field(257.0, gt=0, description="focal length, px")
+    baseline_m: float = Field(0.068, gt=0, le=1.0, description="interocular distance, m")
+    plane_size_m: float = Field(1.0, gt=0, description="side of the textured square, m")
+    background: float = Field(0.5, ge=0.0, le=1.0,
+                              description="gray level around the plane (sensor fill is 0)")
+    vergence_min_deg: float = Field(0.0, ge=-10.0, le=90.0, description="lowest vergence")
+    vergence_max_deg: float = Field(20.0, ge=-10.0, le=90.0, description="highest vergence")
+    sampling: Literal["mipmap", "trilinear", "full"] = Field(
+        "mipmap", description="texture sampling: the pyramid level nearest the depth's "
+        "minification (mipmap), a blend of the two nearest (trilinear), or always the "
+        "full-resolution texture (full: aliases beyond ~1 m)")
+
+    @model_validator(mode="after")
+    def _check_range(self) -> PlanarParams:
+        if self.vergence_min_deg >= self.vergence_max_deg:
+            raise ValueError("vergence_min_deg must be below vergence_max_deg")
+        return self
+
+
+class PlanarBackend(Backend):
+    """Renders any pixel box of either eye by an exact plane-induced homography."""
+
+    def __init__(self, params: PlanarParams | None = None) -> None:
+        self.params = params or PlanarParams()
+        p = self.params
+        self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
+        self.vergence_limits = (p.vergence_min_deg, p.vergence_max_deg)
+        self._pyramids: dict[str, list[np.ndarray]] = {}
+        self._texture: Texture | None = None
+        self._levels: list[np.ndarray] = []
+        self._depth = 1.0
+        self._vergence = 0.5 * (p.vergence_min_deg + p.vergence_max_deg)
+        self._image_to_texel: dict[str, tuple[np.ndarray, bool]] = {}
+        self._blend: tuple[int, float] = (0, 0.0)
+
+    @classmethod
+    def from_params(cls, params: PlanarParams) -> PlanarBackend:
+        return cls(params)
+
+    # --- state ---------------------------------------------------------------------
+
+    def set_stimulus(self, texture: Texture, depth_m: float) -> None:
+        if depth_m <= 0:
+            raise ComponentError(f"planar: stimulus depth must be positive, got {depth_m}")
+        if texture.pixels.ndim != 2 or texture.pixels.shape[0] != texture.pixels.shape[1]:
+            raise ComponentError(f"planar: texture '{texture.name}' must be a square 2-D array")
+        if texture.name not in self._pyramids:
+            self._pyramids[texture.name] = gaussian_pyramid(texture.pixels)
+        self._texture = texture
+        self._levels = self._pyramids[texture.name]
+        self._depth = float(depth_m)
+        self._image_to_texel.clear()
+        self._blend = self._level_blend()
+
+    def set_vergence(self, vergence_deg: float) -> float:
+        lo, hi = self.vergence_limits
+        self._vergence = float(min(max(vergence_deg, lo), hi))
+        self._image_to_texel.clear()
+        return self._vergence
+
+    @property
+    def vergence_deg(self) -> float:
+        return self._vergence
+
+    @property
+    def depth_m(self) -> float:
+        return self._depth
+
+    # --- geometry ------------------------------------------------------------------
+
+    def eye_pose(self, eye: Eye) -> tuple[np.ndarray, np.ndarray]:
+        """The eye's camera-to-world rotation and centre."""
+        half = math.radians(self._vergence) / 2.0
+        b = self.camera.baseline_m
+        if eye == "left":
+            return rotation_y(+half), np.array([-b / 2.0, 0.0, 0.0])
+        return rotation_y(-half), np.array([+b / 2.0, 0.0, 0.0])
+
+    def texel_to_image(self, eye: Eye) -> np.ndarray:
+        """The homography from level-0 texel coordinates to the eye's pixel coordinates."""
+        n = self._texture_size()
+        side = self.params.plane_size_m
+        step = side / n
+        offset = side * (0.5 / n - 0.5)
+        plane = np.array([[step, 0.0, offset], [0.0, step, offset], [0.0, 0.0, self._depth]])
+        rotation, centre = self.eye_pose(eye)
+        plane[:, 2] -= centre
+        homography: np.ndarray = self.camera.intrinsics @ rotation.T @ plane
+        return homography
+
+    def _texture_size(self) -> int:
+        if self._texture is None:
+            raise ComponentError("planar: render called before set_stimulus")
+        return int(self._texture.pixels.shape[0])
+
+    def _level_blend(self) -> tuple[int, float]:
+        """The pyramid level (and blend weight of the next) for the current depth.
+
+        The level is log2 of the texels per pixel at the fixation point: the same for
+        both eyes, so sampling never creates a disparity.
+        """
+        sampling = self.params.sampling
+        if sampling == "full" or len(self._levels) == 1:
+            return 0, 0.0
+        texels_per_pixel = (self._depth * self._texture_size()
+                            / (self.camera.focal_px * self.params.plane_size_m))
+        level = min(max(math.log2(max(texels_per_pixel, 1e-9)), 0.0), len(self._levels) - 1.0)
+        if sampling == "mipmap":
+            return round(level), 0.0
+        lower = min(int(level), len(self._levels) - 2)
+        return lower, level - lower
+
+    # --- rendering -----------------------------------------------------------------
+
+    def image_to_texel(self, eye: Eye) -> tuple[np.ndarray, bool]:
+        """The inverse homography (pixel -> level-0 texel) and whether it is separable.
+
+        Cached until the pose or the stimulus changes.
+        """
+        cached = self._image_to_texel.get(eye)
+        if cached is None:
+            inverse = np.linalg.inv(self.texel_to_image(eye))
+            inverse /= inverse[2, 2]
+            scale = float(np.abs(inverse).max())
+            separable = abs(inverse[0, 1]) + abs(inverse[2, 1]) <= 1e-12 * scale
+            cached = (inverse, separable)
+            self._image_to_texel[eye] = cached
+        return cached
+
+    def render(self, eye: Eye, box: Box) -> np.ndarray:
+        inverse, separable = self.image_to_texel(eye)
+        lower, weight = self._blend
+        out = self._render_level(inverse, separable, box, lower)
+        if weight > 0.0:
+            coarse = self._render_level(inverse, separable, box, lower + 1)
+            out += np.float32(weight) * (coarse - out)
+        return out
+
+    def _render_level(self, inverse: np.ndarray, separable: bool, box: Box,
+                      level: int) -> np.ndarray:
+        kernel = render_separable if separable else render_general
+        texture, scale, background = self._levels[level], 0.5 ** level, self.params.background
+        if self.camera.sensor.contains(box):
+            out = np.empty(box.shape, dtype=np.float32)
+            kernel(out, inverse, box.x0, box.y0, texture, scale, background)
+            return out
+        out = np.zeros(box.shape, dtype=np.float32)
+        x0, y0 = max(box.x0, 0), max(box.y0, 0)
+        x1, y1 = min(box.x1, self.camera.width), min(box.y1, self.camera.height)
+        if x1 > x0 and y1 > y0:
+            view = out[y0 - box.y0:y1 - box.y0, x0 - box.x0:x1 - box.x0]
+            kernel(view, inverse, x0, y0, texture, scale, background)
+        return out

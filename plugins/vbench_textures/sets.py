@@ -1,0 +1,88 @@
+"""Loading texture sets: gray, float32, central square crop (the stimulus is a square).
+
+The natural sets come from the PyPI package ``mvtb-data`` (Peter Corke's Machine Vision
+Toolbox data, MIT licence): its ``campus`` photographs and their ``campus/holdout``
+split, plus four richly textured flower-bed photographs. They are read from the
+installed package, offline.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, UnidentifiedImageError
+
+from vbench.api import ComponentError, Texture, TextureSet, central_square, to_gray
+
+#: The four flower images added to the 20 campus images to make the paper's 24.
+FLOWER_IMAGES = ("flowers1.png", "flowers2.png", "flowers3.png", "flowers8.png")
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp")
+
+
+def _mvtb_images() -> Path:
+    try:
+        root = resources.files("mvtbdata") / "images"
+    except ModuleNotFoundError as exc:
+        raise ComponentError("texture sets 'natural*' need the package mvtb-data "
+                             "(pip install mvtb-data)") from exc
+    return Path(str(root))
+
+
+def load_texture(path: Path, name: str | None = None) -> Texture:
+    """Read one image file as a square gray float32 texture."""
+    try:
+        with Image.open(path) as image:
+            pixels = np.asarray(image.convert("RGB"))
+    except FileNotFoundError as exc:
+        raise ComponentError(f"texture file not found: {path}") from exc
+    except (UnidentifiedImageError, OSError) as exc:
+        raise ComponentError(f"cannot read texture image {path}: {exc}") from exc
+    square = np.ascontiguousarray(central_square(to_gray(pixels)))
+    square.setflags(write=False)
+    return Texture(name=name or path.stem, pixels=square)
+
+
+@lru_cache(maxsize=8)
+def _load_files(paths: tuple[Path, ...], prefix: str) -> tuple[Texture, ...]:
+    return tuple(load_texture(path, f"{prefix}/{path.name}") for path in paths)
+
+
+def natural_set(argument: str | None = None) -> TextureSet:
+    """The training set: 20 campus photographs and 4 flower-bed photographs (24)."""
+    _no_argument("natural", argument)
+    root = _mvtb_images()
+    paths = sorted((root / "campus").glob("*.png")) + [root / name for name in FLOWER_IMAGES]
+    return TextureSet("natural", _load_files(tuple(paths), "mvtb"),
+                      source="mvtb-data: images/campus/*.png + 4 of images/flowers*.png")
+
+
+def natural_holdout_set(argument: str | None = None) -> TextureSet:
+    """The test set: the 5 held-out campus photographs."""
+    _no_argument("natural-holdout", argument)
+    paths = sorted((_mvtb_images() / "campus" / "holdout").glob("*.png"))
+    return TextureSet("natural-holdout", _load_files(tuple(paths), "mvtb-holdout"),
+                      source="mvtb-data: images/campus/holdout/*.png")
+
+
+def folder_set(argument: str | None = None) -> TextureSet:
+    """Every image in a folder, sorted by file name."""
+    if not argument:
+        raise ComponentError("texture set 'folder' needs a path: 'folder:/path/to/images'")
+    folder = Path(argument).expanduser()
+    if not folder.is_dir():
+        raise ComponentError(f"texture folder not found: {folder}")
+    paths = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+    if not paths:
+        raise ComponentError(f"texture folder {folder} holds no images "
+                             f"({', '.join(IMAGE_SUFFIXES)})")
+    return TextureSet(f"folder:{folder}", _load_files(tuple(paths), str(folder.resolve())),
+                      source=str(folder.resolve()))
+
+
+def _no_argument(name: str, argument: str | None) -> None:
+    if argument:
+        raise ComponentError(f"texture set '{name}' takes no argument (got '{name}:{argument}')")
