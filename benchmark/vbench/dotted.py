@@ -6,6 +6,7 @@ by the table's ``label`` or ``name`` (``controllers.aec``).
 
 from __future__ import annotations
 
+import itertools
 import tomllib
 from collections.abc import Iterator, Mapping
 from typing import Any
@@ -30,11 +31,12 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     return key.strip(), parse_value(value.strip())
 
 
-def _child(node: Any, segment: str, path: str, create: bool) -> Any:
+def _child(node: Any, segment: str, path: str, following: str) -> Any:
     if isinstance(node, dict):
         if segment not in node:
-            if not create:
-                raise ScenarioError(f"{path}: no key '{segment}'")
+            if following.isdigit():
+                raise ScenarioError(f"{path}: there is no list '{segment}' to index; "
+                                    f"write the list in the file first")
             node[segment] = {}
         return node[segment]
     if isinstance(node, list):
@@ -63,8 +65,8 @@ def set_dotted(document: dict[str, Any], key: str, value: Any) -> None:
     if any(not segment for segment in segments):
         raise ScenarioError(f"{key}: empty segment in dotted key")
     node: Any = document
-    for segment in segments[:-1]:
-        node = _child(node, segment, key, create=True)
+    for segment, following in itertools.pairwise(segments):
+        node = _child(node, segment, key, following)
     last = segments[-1]
     if isinstance(node, list):
         node[_list_index(node, last, key)] = value

@@ -14,6 +14,7 @@ import queue
 import signal
 import threading
 from collections.abc import Callable, Sequence
+from multiprocessing.managers import SyncManager
 from typing import Any
 
 from vbench.api import Executor, ExecutorOptions, JobOutcome
@@ -69,7 +70,8 @@ class ProcessPoolExecutor(Executor):
         context = multiprocessing.get_context("spawn")
         saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
         os.environ.update({name: "1" for name in THREAD_VARIABLES})
-        manager = context.Manager()
+        manager = SyncManager(ctx=context)
+        manager.start(initializer=_worker_init)
         try:
             channel = manager.Queue()
             stop = threading.Event()

@@ -37,7 +37,8 @@ def ame_curve(per_stimulus: np.ndarray, window: int) -> np.ndarray:
     first, last = window_offsets(window)
     padded = np.concatenate([np.full(-first, values[0]), values, np.full(last, values[-1])])
     sums = np.concatenate([[0.0], np.cumsum(padded)])
-    return (sums[window:] - sums[:-window]) / window
+    curve: np.ndarray = (sums[window:] - sums[:-window]) / window
+    return curve
 
 
 def box_stats(values: np.ndarray) -> dict[str, float]:

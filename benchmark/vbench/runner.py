@@ -102,7 +102,7 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
                  executor: str = "serial", workers: int = 1, console: Console | None = None,
                  show_progress: bool = True) -> RunSummary:
     """Run every unfinished job of ``scenario``; store each outcome as it arrives."""
-    console = console or Console(stderr=True)
+    console = console or Console(stderr=True, soft_wrap=True)
     jobs = scenario.jobs()
     finished = store.finished_keys()
     todo = [job for job in jobs if job.key not in finished]

@@ -120,7 +120,11 @@ def load_scenario(path: str | Path, registry: Registry,
 def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<scenario>",
                    overrides: tuple[str, ...] = ()) -> Scenario:
     """Validate a parsed scenario document and expand it."""
-    document = _validate_document(raw, source, "")
+    try:
+        document = _validate_document(raw, source, "")
+    except ScenarioError as exc:
+        extra = [f"{source}: {line}" for line in _component_problems(raw, registry)]
+        raise ScenarioError("\n".join(_dedupe([str(exc), *extra]))) from None
     name = document.scenario.name or _name_from(source)
     conditions = []
     seen: dict[str, dict[str, Any]] = {}
@@ -305,6 +309,41 @@ def _resolve(document: ScenarioDocument, registry: Registry) -> dict[str, Any]:
     if problems:
         raise _Problems(problems)
     return config
+
+
+def _component_problems(raw: dict[str, Any], registry: Registry) -> list[str]:
+    """Best-effort plugin checks of a document whose core schema did not validate."""
+    entries: list[tuple[str, str, Any]] = [("backend", "backend", raw.get("backend"))]
+    for kind, section in (("perturbation", "perturbations"), ("controller", "controllers")):
+        items = raw.get(section)
+        if isinstance(items, list):
+            entries += [(kind, f"{section}.{i}", item) for i, item in enumerate(items)]
+    problems = []
+    for kind, location, entry in entries:
+        if not isinstance(entry, dict) or not isinstance(entry.get("name"), str):
+            continue
+        try:
+            spec = registry.get(kind, entry["name"])
+        except ComponentError as exc:
+            problems.append(f"{location}.name: {exc}")
+            continue
+        params = entry.get("params", {})
+        if isinstance(params, dict):
+            try:
+                spec.validate(params)
+            except ValidationError as exc:
+                problems.extend(describe_errors(exc, spec.params,
+                                                prefix=(*location.split("."), "params")))
+    textures = raw.get("textures")
+    if isinstance(textures, dict):
+        for role in ("train", "test"):
+            reference = textures.get(role)
+            if isinstance(reference, str):
+                try:
+                    load_texture_set(registry, reference)
+                except ComponentError as exc:
+                    problems.append(f"textures.{role}: {exc}")
+    return problems
 
 
 def load_texture_set(registry: Registry, reference: str) -> TextureSet:

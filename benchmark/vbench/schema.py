@@ -120,7 +120,7 @@ class ScenarioDocument(StrictModel):
     protocol: ProtocolConfig = Field(default_factory=ProtocolConfig)
     perturbations: list[PerturbationConfig] = Field(default_factory=list)
     controllers: list[ControllerConfig] = Field(min_length=1)
-    sweep: dict[str, list[Any]] = Field(default_factory=dict)
+    sweep: dict[str, Any] = Field(default_factory=dict)
     conditions: list[dict[str, Any]] = Field(default_factory=list)
 
     @model_validator(mode="after")

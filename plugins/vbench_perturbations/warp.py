@@ -20,6 +20,33 @@ def _keys(x: float) -> float:
     return 0.0
 
 
+@numba.njit(cache=True, fastmath=True, inline="always")
+def _weights(f: float) -> tuple[float, float, float, float]:
+    """Keys weights of the taps at -1, 0, 1, 2 for a fractional position f in [0, 1)."""
+    return _keys(1.0 + f), _keys(f), _keys(1.0 - f), _keys(2.0 - f)
+
+
+@numba.njit(cache=True, fastmath=True, inline="always")
+def _tap(source: np.ndarray, row: int, col: int, fill: float) -> float:
+    if 0 <= row < source.shape[0] and 0 <= col < source.shape[1]:
+        return float(source[row, col])
+    return fill
+
+
+@numba.njit(cache=True, fastmath=True, inline="always")
+def _row(source: np.ndarray, r: int, c: int, x0: float, x1: float, x2: float,
+         x3: float) -> float:
+    return (x0 * source[r, c] + x1 * source[r, c + 1] + x2 * source[r, c + 2]
+            + x3 * source[r, c + 3])
+
+
+@numba.njit(cache=True, fastmath=True, inline="always")
+def _row_edge(source: np.ndarray, r: int, c: int, x0: float, x1: float, x2: float, x3: float,
+              fill: float) -> float:
+    return (x0 * _tap(source, r, c, fill) + x1 * _tap(source, r, c + 1, fill)
+            + x2 * _tap(source, r, c + 2, fill) + x3 * _tap(source, r, c + 3, fill))
+
+
 @numba.njit(cache=True, fastmath=True)
 def warp_cubic(source: np.ndarray, sx0: int, sy0: int, out: np.ndarray, ox0: int, oy0: int,
                out_to_source: np.ndarray, fill: float) -> None:
@@ -29,40 +56,32 @@ def warp_cubic(source: np.ndarray, sx0: int, sy0: int, out: np.ndarray, ox0: int
     (sx0, sy0). Taps outside ``source`` read ``fill``.
     """
     h = out_to_source
+    h00, h01, h02 = h[0, 0], h[0, 1], h[0, 2]
+    h10, h11, h12 = h[1, 0], h[1, 1], h[1, 2]
+    h20, h21, h22 = h[2, 0], h[2, 1], h[2, 2]
     rows, cols = out.shape
-    src_rows, src_cols = source.shape
-    wx = np.empty(4)
-    wy = np.empty(4)
+    last_row = source.shape[0] - 3
+    last_col = source.shape[1] - 3
     for i in range(rows):
         v = float(oy0 + i)
         for j in range(cols):
             u = float(ox0 + j)
-            w = 1.0 / (h[2, 0] * u + h[2, 1] * v + h[2, 2])
-            x = (h[0, 0] * u + h[0, 1] * v + h[0, 2]) * w - sx0
-            y = (h[1, 0] * u + h[1, 1] * v + h[1, 2]) * w - sy0
+            w = 1.0 / (h20 * u + h21 * v + h22)
+            x = (h00 * u + h01 * v + h02) * w - sx0
+            y = (h10 * u + h11 * v + h12) * w - sy0
             xf = math.floor(x)
             yf = math.floor(y)
             c0 = int(xf) - 1
             r0 = int(yf) - 1
-            for k in range(4):
-                wx[k] = _keys(x - (xf - 1.0 + k))
-                wy[k] = _keys(y - (yf - 1.0 + k))
-            total = 0.0
-            if c0 >= 0 and c0 + 3 < src_cols and r0 >= 0 and r0 + 3 < src_rows:
-                for a in range(4):
-                    row = 0.0
-                    for b in range(4):
-                        row += wx[b] * source[r0 + a, c0 + b]
-                    total += wy[a] * row
+            x0, x1, x2, x3 = _weights(x - xf)
+            y0, y1, y2, y3 = _weights(y - yf)
+            if 0 <= c0 < last_col and 0 <= r0 < last_row:
+                out[i, j] = (y0 * _row(source, r0, c0, x0, x1, x2, x3)
+                             + y1 * _row(source, r0 + 1, c0, x0, x1, x2, x3)
+                             + y2 * _row(source, r0 + 2, c0, x0, x1, x2, x3)
+                             + y3 * _row(source, r0 + 3, c0, x0, x1, x2, x3))
             else:
-                for a in range(4):
-                    rr = r0 + a
-                    row = 0.0
-                    for b in range(4):
-                        cc = c0 + b
-                        if 0 <= rr < src_rows and 0 <= cc < src_cols:
-                            row += wx[b] * source[rr, cc]
-                        else:
-                            row += wx[b] * fill
-                    total += wy[a] * row
-            out[i, j] = total
+                out[i, j] = (y0 * _row_edge(source, r0, c0, x0, x1, x2, x3, fill)
+                             + y1 * _row_edge(source, r0 + 1, c0, x0, x1, x2, x3, fill)
+                             + y2 * _row_edge(source, r0 + 2, c0, x0, x1, x2, x3, fill)
+                             + y3 * _row_edge(source, r0 + 3, c0, x0, x1, x2, x3, fill))

@@ -28,7 +28,7 @@ def run(scenario_file: str, overrides: tuple[str, ...], workers: int, executor: 
     registry = default_registry()
     scenario = load_scenario(scenario_file, registry, overrides)
     name = executor or ("serial" if workers == 1 else "process")
-    console = Console(stderr=True)
+    console = Console(stderr=True, soft_wrap=True)
     with ResultStore(db) as store:
         summary = run_scenario(scenario, store, registry, executor=name, workers=workers,
                                console=console, show_progress=progress)

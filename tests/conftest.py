@@ -1,0 +1,32 @@
+"""Fixtures shared by the test suite."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from vbench.api import TextureSet
+from vbench.plugins import Registry, default_registry
+
+REPO = Path(__file__).resolve().parents[1]
+SCENARIOS = REPO / "scenarios"
+
+
+@pytest.fixture(scope="session")
+def registry() -> Registry:
+    return default_registry()
+
+
+@pytest.fixture(scope="session")
+def natural(registry: Registry) -> TextureSet:
+    from vbench.scenario import load_texture_set
+
+    return load_texture_set(registry, "natural")
+
+
+@pytest.fixture(scope="session")
+def holdout(registry: Registry) -> TextureSet:
+    from vbench.scenario import load_texture_set
+
+    return load_texture_set(registry, "natural-holdout")

@@ -1,0 +1,74 @@
+"""The command line end to end: run the smoke scenario, read results, exit codes."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+import pytest
+from conftest import SCENARIOS
+from support import write_scenario
+
+from vbench.cli import main
+
+
+def test_run_smoke_then_results_in_every_format(tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    db = str(tmp_path / "r.db")
+    assert main(["run", str(SCENARIOS / "smoke.toml"), "--db", db]) == 0
+    err = capsys.readouterr().err
+    assert "1 finished, 0 failed" in err and "ame_final=" in err
+    assert main(["results", "--db", db, "--format", "json"]) == 0
+    (row,) = json.loads(capsys.readouterr().out)
+    assert (row["scenario"], row["condition"], row["controller"], row["backend"],
+            row["seed"], row["status"]) == ("smoke", "default", "random", "planar", 0,
+                                            "finished")
+    assert 3.0 < row["ame_final"] < 12.0 and 3.0 < row["test_median"] < 12.0
+    assert row["versions"]["planar"].startswith("vbench ") and row["git_revision"] != ""
+    assert main(["results", "--db", db, "--format", "csv"]) == 0
+    (line,) = list(csv.DictReader(io.StringIO(capsys.readouterr().out)))
+    assert line["status"] == "finished" and float(line["ame_final"]) == row["ame_final"]
+    assert main(["results", "--db", db]) == 0
+    assert "smoke" in capsys.readouterr().out
+    # a rerun resumes: nothing left to do
+    assert main(["run", str(SCENARIOS / "smoke.toml"), "--db", db]) == 0
+    assert "1 already finished" in capsys.readouterr().err
+
+
+def test_invalid_input_exits_2_without_a_traceback(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    bad = write_scenario(tmp_path, "[[controllers]]\nname = 'random'\nparms = {}\n")
+    assert main(["run", str(bad), "--db", str(tmp_path / "r.db")]) == 2
+    err = capsys.readouterr().err
+    assert "controllers.0.parms: unknown key; did you mean 'params'?" in err
+    assert "Traceback" not in err
+    assert main(["validate", str(tmp_path / "missing.toml")]) == 2
+    assert "scenario file not found" in capsys.readouterr().err
+    assert main(["results", "--db", str(tmp_path / "none.db")]) == 2
+    assert "no results database" in capsys.readouterr().err
+    assert main(["run"]) == 2
+    assert main(["nonsense"]) == 2
+
+
+def test_validate_lists_conditions_and_jobs(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["validate", str(SCENARIOS / "random_baseline.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "ok" in out and "5 seed(s) -> 5 job(s)" in out
+
+
+def test_help_for_every_command(capsys: pytest.CaptureFixture[str]) -> None:
+    for command in ([], ["run"], ["validate"], ["plugins"], ["results"]):
+        assert main([*command, "--help"]) == 0
+    assert "--set KEY=VALUE" in capsys.readouterr().out
+
+
+def test_plugins_json_describes_components_and_parameters(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plugins", "--json"]) == 0
+    described = json.loads(capsys.readouterr().out)
+    assert described["failures"] == []
+    planar = next(p for p in described["plugins"] if p["name"] == "planar")
+    (backend,) = planar["components"]
+    assert backend["kind"] == "backend" and "focal_px" in backend["params"]["properties"]

@@ -1,0 +1,116 @@
+"""Ctrl-C or a crashed job loses no finished job; a rerun resumes where it stopped."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from support import write_scenario
+
+import vbench.plugins as plugins
+from vbench import hookimpl
+from vbench.api import Controller, ControllerContext, NoParams, StereoFrame
+from vbench.cli import main
+from vbench.results import ResultStore
+
+SLOW = """
+[scenario]
+name = "resume"
+seeds = 6
+
+[protocol.train]
+iterations = {iterations}
+
+[protocol.test]
+enabled = false
+
+[[controllers]]
+name = "random"
+"""
+
+
+def finished(db: Path) -> dict[str, str | None]:
+    if not db.exists():
+        return {}
+    with ResultStore(db) as store:
+        return {run.job_key: run.finished_at for run in store.runs(status="finished")}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_an_interrupted_run_keeps_finished_jobs_and_resumes(tmp_path: Path, jobs: str) -> None:
+    path = write_scenario(tmp_path, SLOW.format(iterations=300_000))
+    db = tmp_path / "r.db"
+    command = [sys.executable, "-m", "vbench", "run", str(path), "--db", str(db),
+               "--jobs", jobs, "--no-progress"]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while not finished(db) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    os.killpg(process.pid, signal.SIGINT)  # Ctrl-C reaches the whole process group
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    before = finished(db)
+    assert 1 <= len(before) < 6
+    rerun = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"{len(before)} already finished" in rerun.stderr
+    after = finished(db)
+    assert len(after) == 6
+    assert {key: after[key] for key in before} == before  # finished jobs were not rerun
+
+
+class Flaky(Controller):
+    """Crashes on its first step for seed 1, while ``broken`` is True."""
+
+    broken = True
+
+    def __init__(self, params: NoParams, context: ControllerContext) -> None:
+        self.seed = context.seed.spawn_key
+
+    def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
+        if Flaky.broken and self.seed == (1, 1):
+            raise RuntimeError("flaky controller crashed")
+        return 0.0
+
+
+class FlakyPlugin:
+    __name__ = "flaky"
+
+    @staticmethod
+    @hookimpl
+    def vbench_register_controllers(register):  # type: ignore[no-untyped-def]
+        register("flaky", Flaky)
+
+
+def test_a_crashing_job_fails_alone_and_is_retried_on_rerun(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setattr(plugins, "_cached", {"default": plugins.load_registry([FlakyPlugin()])})
+    path = write_scenario(tmp_path, SLOW.format(iterations=200).replace("random", "flaky")
+                          .replace("seeds = 6", "seeds = 3"))
+    db = tmp_path / "r.db"
+    assert main(["run", str(path), "--db", str(db)]) == 1
+    err = capsys.readouterr().err
+    assert "failed default / flaky / seed 1: RuntimeError: flaky controller crashed" in err
+    assert "1 job(s) failed" in err and "Traceback" not in err
+    with ResultStore(db) as store:
+        (failed,) = store.runs(status="failed")
+        assert "flaky controller crashed" in (failed.error or "")
+        assert len(store.runs(status="finished")) == 2
+    before = finished(db)
+    Flaky.broken = False
+    try:
+        assert main(["run", str(path), "--db", str(db)]) == 0
+    finally:
+        Flaky.broken = True
+    assert "2 already finished" in capsys.readouterr().err
+    after = finished(db)
+    assert len(after) == 3 and {k: after[k] for k in before} == before

@@ -1,0 +1,60 @@
+"""Helpers shared by the tests: image registration and scenario files."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import numpy as np
+
+
+def normalised(patch: np.ndarray) -> np.ndarray:
+    centred = patch - patch.mean()
+    return centred / (np.linalg.norm(centred) + 1e-12)
+
+
+def ncc(a: np.ndarray, b: np.ndarray) -> float:
+    """Zero-mean normalised correlation of two equal-shape patches."""
+    return float(np.sum(normalised(a) * normalised(b)))
+
+
+def measure_shift(reference: np.ndarray, moved: np.ndarray, size: int = 32, search: int = 12,
+                  axis: int = 1) -> tuple[float, float]:
+    """The sub-pixel shift d (along ``axis``) such that moved(x + d) ~ reference(x) at the
+    centre, found by normalised correlation over integer shifts and a parabola fit.
+
+    Returns (shift, peak correlation).
+    """
+    rows, cols = reference.shape
+    cy, cx = rows // 2, cols // 2
+    half = size // 2
+    ref = reference[cy - half:cy + half, cx - half:cx + half]
+    scores = []
+    for d in range(-search, search + 1):
+        dy, dx = (d, 0) if axis == 0 else (0, d)
+        window = moved[cy - half + dy:cy + half + dy, cx - half + dx:cx + half + dx]
+        scores.append(ncc(ref, window))
+    values = np.array(scores)
+    best = int(np.argmax(values))
+    offset = 0.0
+    if 0 < best < len(values) - 1:
+        a, b, c = values[best - 1], values[best], values[best + 1]
+        offset = 0.5 * (a - c) / (a - 2 * b + c)
+    return best - search + offset, float(values[best])
+
+
+def write_scenario(folder: Path, text: str, name: str = "scenario.toml") -> Path:
+    path = folder / name
+    path.write_text(textwrap.dedent(text), encoding="utf-8")
+    return path
+
+
+def random_texture(size: int = 256, seed: int = 0, smooth: int = 2) -> np.ndarray:
+    """A random, slightly smoothed texture in [0, 1] (float32, square)."""
+    rng = np.random.default_rng(seed)
+    noise = rng.random((size, size))
+    kernel = np.ones(2 * smooth + 1) / (2 * smooth + 1)
+    for axis in (0, 1):
+        noise = np.apply_along_axis(lambda m: np.convolve(m, kernel, mode="same"), axis, noise)
+    noise = (noise - noise.min()) / (noise.max() - noise.min())
+    return noise.astype(np.float32)

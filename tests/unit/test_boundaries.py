@@ -1,0 +1,41 @@
+"""The architecture's boundary: the core imports no plugin; plugins use only the public API."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+from conftest import REPO
+
+CORE = REPO / "benchmark" / "vbench"
+PLUGINS = sorted((REPO / "plugins").glob("vbench_*"))
+PUBLIC = {"vbench", "vbench.api"}
+
+
+def imported_modules(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.add(node.module)
+    return names
+
+
+def test_the_core_imports_no_plugin() -> None:
+    for path in CORE.rglob("*.py"):
+        offenders = {m for m in imported_modules(path) if m.split(".")[0].startswith("vbench_")}
+        assert not offenders, f"{path.relative_to(REPO)} imports {offenders}"
+
+
+def test_plugins_import_only_the_public_api_of_the_core() -> None:
+    assert PLUGINS
+    for plugin in PLUGINS:
+        for path in plugin.rglob("*.py"):
+            for module in imported_modules(path):
+                root = module.split(".")[0]
+                if root == "vbench":
+                    assert module in PUBLIC, f"{path.relative_to(REPO)} imports {module}"
+                elif root.startswith("vbench_"):
+                    assert root == plugin.name, f"{path.relative_to(REPO)} imports {module}"

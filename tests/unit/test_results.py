@@ -1,0 +1,77 @@
+"""The SQLite results store: runs, upserts, series and artifacts survive a reopen."""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vbench.errors import VbenchError
+from vbench.results import ResultStore
+from vbench.scenario import Job
+
+
+def make_job(key: str = "k1", seed: int = 0) -> Job:
+    config = {"backend": {"name": "planar", "params": {}}, "controller": {"name": "random",
+              "label": "random", "params": {}}, "seed": {"root": 7, "index": seed}}
+    return Job(key, "demo", "default", "random", seed, config)
+
+
+def test_a_finished_run_round_trips(tmp_path: Path) -> None:
+    db = tmp_path / "sub" / "r.db"
+    series = {"train/error": np.linspace(-3, 3, 1000).astype(np.float32)}
+    with ResultStore(db) as store:
+        store.record_started(make_job(), "s.toml", "abc")
+        assert store.finished_keys() == set()
+        store.record_finished(make_job(), "s.toml", "abc", {"ame_final": 0.5}, series,
+                              {"state": b"\x00\x01"}, {"vbench": "0.1"}, 1.5)
+    with ResultStore(db) as store:
+        assert store.finished_keys() == {"k1"}
+        (run,) = store.runs()
+        assert (run.scenario, run.condition, run.controller, run.backend, run.seed_index,
+                run.status) == ("demo", "default", "random", "planar", 0, "finished")
+        assert run.metrics == {"ame_final": 0.5} and run.git_revision == "abc"
+        assert run.config["seed"] == {"root": 7, "index": 0}
+        np.testing.assert_array_equal(store.series(run.id, "train/error"),
+                                      series["train/error"])
+        assert store.series_names(run.id) == ["train/error"]
+        assert store.artifact(run.id, "state") == b"\x00\x01"
+        with pytest.raises(VbenchError, match="no series"):
+            store.series(run.id, "nope")
+
+
+def test_a_failed_run_is_replaced_when_it_finishes(tmp_path: Path) -> None:
+    with ResultStore(tmp_path / "r.db") as store:
+        store.record_failed(make_job(), "s.toml", None, "RuntimeError: x", "tb")
+        (failed,) = store.runs(status="failed")
+        assert failed.error == "RuntimeError: x"
+        store.record_finished(make_job(), "s.toml", None, {"m": 1.0}, {}, {}, {}, 0.1)
+        (run,) = store.runs()
+        assert run.status == "finished" and run.error is None and run.id == failed.id
+
+
+def test_runs_filter_by_scenario_and_status(tmp_path: Path) -> None:
+    with ResultStore(tmp_path / "r.db") as store:
+        store.record_finished(make_job("a", 0), "s", None, {}, {}, {}, {}, 0.0)
+        store.record_failed(make_job("b", 1), "s", None, "e", None)
+        assert len(store.runs(scenario="demo")) == 2
+        assert store.runs(scenario="other") == []
+        assert [r.job_key for r in store.runs(status="finished")] == ["a"]
+
+
+def test_a_file_that_is_not_a_database_is_a_clear_error(tmp_path: Path) -> None:
+    path = tmp_path / "bad.db"
+    path.write_text("not sqlite" * 100)
+    with pytest.raises(VbenchError, match="not a usable vbench results database"):
+        ResultStore(path)
+
+
+def test_a_newer_schema_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "r.db"
+    ResultStore(path).close()
+    with sqlite3.connect(path) as db:
+        db.execute("UPDATE meta SET value = '99' WHERE key = 'schema'")
+    with pytest.raises(VbenchError, match="schema 99"):
+        ResultStore(path)

@@ -1,0 +1,269 @@
+"""Scenario files: every validation error path, sweeps, conditions and overrides."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from support import write_scenario
+
+from vbench.errors import ScenarioError
+from vbench.plugins import Registry
+from vbench.scenario import load_scenario
+
+BASE = """
+[scenario]
+name = "t"
+seeds = 2
+
+[protocol.train]
+iterations = 200
+
+[protocol.test]
+iterations = 100
+
+[[controllers]]
+name = "random"
+"""
+
+
+def load(tmp_path: Path, registry: Registry, text: str, *overrides: str):  # type: ignore[no-untyped-def]
+    return load_scenario(write_scenario(tmp_path, text), registry, overrides)
+
+
+def error_of(tmp_path: Path, registry: Registry, text: str, *overrides: str) -> str:
+    with pytest.raises(ScenarioError) as info:
+        load(tmp_path, registry, text, *overrides)
+    return str(info.value)
+
+
+def test_a_valid_scenario_expands_into_jobs(tmp_path: Path, registry: Registry) -> None:
+    scenario = load(tmp_path, registry, BASE)
+    jobs = scenario.jobs()
+    assert scenario.name == "t" and [c.id for c in scenario.conditions] == ["default"]
+    assert [(j.condition, j.controller, j.seed_index) for j in jobs] == [
+        ("default", "random", 0), ("default", "random", 1)]
+    assert len({j.key for j in jobs}) == 2
+    config = jobs[0].config
+    assert config["backend"] == {"name": "planar", "params": config["backend"]["params"]}
+    assert config["backend"]["params"]["focal_px"] == 257.0  # plugin defaults are filled in
+    assert config["protocol"]["train"]["ame_window"] == 500
+
+
+def test_job_keys_are_stable_across_loads(tmp_path: Path, registry: Registry) -> None:
+    first = [j.key for j in load(tmp_path, registry, BASE).jobs()]
+    second = [j.key for j in load(tmp_path, registry, BASE).jobs()]
+    changed = [j.key for j in load(tmp_path, registry, BASE,
+                                   "protocol.train.iterations=300").jobs()]
+    assert first == second
+    assert not set(first) & set(changed)
+
+
+def test_unknown_key_names_file_dotted_key_and_suggestion(tmp_path: Path,
+                                                          registry: Registry) -> None:
+    message = error_of(tmp_path, registry, BASE.replace("iterations = 200",
+                                                        "iterations = 200\niteratons = 3"))
+    assert "scenario.toml: protocol.train.iteratons: unknown key; did you mean 'iterations'?" \
+        in message
+
+
+def test_unknown_section_is_reported(tmp_path: Path, registry: Registry) -> None:
+    message = error_of(tmp_path, registry, BASE + "\n[protocl]\nx = 1\n")
+    assert "protocl: unknown section; did you mean 'protocol'?" in message
+
+
+def test_plugin_parameters_are_validated_by_the_plugin(tmp_path: Path,
+                                                       registry: Registry) -> None:
+    text = BASE + '\n[[perturbations]]\nname = "tilt"\nparams = { angel = 2 }\n'
+    message = error_of(tmp_path, registry, text)
+    assert "perturbations.0.params.angel: unknown key; did you mean 'angle'?" in message
+    assert "perturbations.0.params.angle: required key is missing" in message
+
+
+def test_out_of_range_parameter(tmp_path: Path, registry: Registry) -> None:
+    text = BASE + '\n[[perturbations]]\nname = "blur"\nparams = { sigma = -1 }\n'
+    message = error_of(tmp_path, registry, text)
+    assert "perturbations.0.params.sigma: Input should be greater than 0 (got -1)" in message
+
+
+def test_unknown_component_gets_a_did_you_mean(tmp_path: Path, registry: Registry) -> None:
+    message = error_of(tmp_path, registry, BASE.replace('name = "random"', 'name = "randon"'))
+    assert "controllers.0.name: unknown controller 'randon'; did you mean 'random'?" in message
+    message = error_of(tmp_path, registry, BASE + '\n[backend]\nname = "planr"\n')
+    assert "backend.name: unknown backend 'planr'; did you mean 'planar'?" in message
+
+
+def test_all_problems_are_reported_at_once(tmp_path: Path, registry: Registry) -> None:
+    text = BASE.replace('name = "random"', 'name = "randon"') + "\n[scenario2]\n"
+    message = error_of(tmp_path, registry, text)
+    assert "scenario2: unknown section" in message and "unknown controller 'randon'" in message
+
+
+def test_bad_toml_and_missing_file(tmp_path: Path, registry: Registry) -> None:
+    message = error_of(tmp_path, registry, "[scenario\nname = 1\n")
+    assert "scenario.toml: invalid TOML" in message and "line 1" in message
+    with pytest.raises(ScenarioError, match=r"nope\.toml: scenario file not found"):
+        load_scenario(tmp_path / "nope.toml", registry)
+
+
+def test_type_errors_and_cross_field_rules(tmp_path: Path, registry: Registry) -> None:
+    message = error_of(tmp_path, registry, BASE.replace("seeds = 2", 'seeds = "two"'))
+    assert "scenario.seeds: Input should be a valid integer" in message
+    message = error_of(tmp_path, registry, BASE, "protocol.train.texture_period=15")
+    assert "texture_period (15) must be a multiple of stimulus_period (10)" in message
+    message = error_of(tmp_path, registry, BASE, "protocol.train.depth_range=[2.0, 0.5]")
+    assert "depth_range must satisfy 0 < min <= max" in message
+    message = error_of(tmp_path, registry, BASE.replace("[[controllers]]", ""))
+    assert "controllers" in message
+
+
+def test_missing_required_keys(tmp_path: Path, registry: Registry) -> None:
+    message = error_of(tmp_path, registry, "[scenario]\nname = 'x'\n")
+    assert "controllers: required key is missing" in message
+    message = error_of(tmp_path, registry, BASE + "\n[[perturbations]]\nparams = {}\n")
+    assert "perturbations.0.name: required key is missing" in message
+
+
+def test_duplicate_controller_labels(tmp_path: Path, registry: Registry) -> None:
+    message = error_of(tmp_path, registry, BASE + '\n[[controllers]]\nname = "random"\n')
+    assert "two controllers are labelled 'random'" in message
+    scenario = load(tmp_path, registry, BASE + '\n[[controllers]]\nname = "random"\n'
+                                               'label = "random-b"\n')
+    assert {j.controller for j in scenario.jobs()} == {"random", "random-b"}
+
+
+def test_onset_must_fall_inside_training(tmp_path: Path, registry: Registry) -> None:
+    text = BASE + '\n[[perturbations]]\nname = "blur"\nonset = 500\nparams = { sigma = 2 }\n'
+    assert "perturbations.0.onset: 500 is not before the end of training" in error_of(
+        tmp_path, registry, text)
+
+
+def test_texture_sets_are_checked(tmp_path: Path, registry: Registry) -> None:
+    message = error_of(tmp_path, registry, BASE, f"textures.train=folder:{tmp_path}/none")
+    assert "textures.train: texture folder not found" in message
+    message = error_of(tmp_path, registry, BASE, "textures.test=natural-hold")
+    assert "unknown texture set 'natural-hold'; did you mean 'natural-holdout'?" in message
+
+
+def test_sweep_expands_a_grid_with_stable_ids(tmp_path: Path, registry: Registry) -> None:
+    text = BASE + """
+[[perturbations]]
+name = "tilt"
+params = { angle = 0 }
+
+[sweep]
+"perturbations.0.params.angle" = [2, 6, 16]
+"protocol.train.ame_window" = [100, 200]
+"""
+    scenario = load(tmp_path, registry, text)
+    ids = [c.id for c in scenario.conditions]
+    assert ids == ["angle=2,ame_window=100", "angle=2,ame_window=200",
+                   "angle=6,ame_window=100", "angle=6,ame_window=200",
+                   "angle=16,ame_window=100", "angle=16,ame_window=200"]
+    assert scenario.conditions[2].config["perturbations"][0]["params"]["angle"] == 6.0
+    assert len(scenario.jobs()) == 6 * 2
+
+
+def test_sweep_with_nested_tables_and_by_name(tmp_path: Path, registry: Registry) -> None:
+    text = BASE + """
+[[perturbations]]
+name = "blur"
+params = { sigma = 1 }
+
+[sweep.perturbations.blur.params]
+sigma = [1, 4]
+"""
+    scenario = load(tmp_path, registry, text)
+    assert [c.id for c in scenario.conditions] == ["sigma=1", "sigma=4"]
+
+
+def test_sweep_over_whole_perturbation_lists(tmp_path: Path, registry: Registry) -> None:
+    text = BASE + """
+[sweep]
+perturbations = [[], [{ name = "blur", params = { sigma = 4 } }],
+                 [{ name = "roll", params = { angle = 5 } }]]
+"""
+    ids = [c.id for c in load(tmp_path, registry, text).conditions]
+    assert ids == ["perturbations=none", "perturbations=blur4", "perturbations=roll5"]
+
+
+def test_sweep_errors(tmp_path: Path, registry: Registry) -> None:
+    message = error_of(tmp_path, registry, BASE + '\n[sweep]\n"scenario.seeds" = [1, 2]\n')
+    assert "sweep.scenario.seeds: cannot sweep the scenario header" in message
+    message = error_of(tmp_path, registry, BASE + '\n[sweep]\n"protocol.train.iterations" = 5\n')
+    assert "expected a non-empty list" in message
+    text = BASE + """
+[[perturbations]]
+name = "tilt"
+params = { angle = 2 }
+
+[sweep]
+"perturbations.0.params.angle" = [2, 99]
+"""
+    message = error_of(tmp_path, registry, text)
+    assert "[condition angle=99]: perturbations.0.params.angle: Input should be less than" \
+        in message
+
+
+def test_named_conditions(tmp_path: Path, registry: Registry) -> None:
+    text = BASE + """
+[[conditions]]
+id = "control"
+
+[[conditions]]
+id = "tilt"
+perturbations = [{ name = "tilt", params = { angle = 2 } }]
+
+[sweep]
+"protocol.train.ame_window" = [100, 200]
+"""
+    scenario = load(tmp_path, registry, text)
+    assert [c.id for c in scenario.conditions] == [
+        "control,ame_window=100", "control,ame_window=200", "tilt,ame_window=100",
+        "tilt,ame_window=200"]
+    assert scenario.conditions[0].config["perturbations"] == []
+    assert scenario.conditions[3].config["perturbations"][0]["name"] == "tilt"
+
+
+def test_condition_errors(tmp_path: Path, registry: Registry) -> None:
+    message = error_of(tmp_path, registry, BASE + '\n[[conditions]]\nprotocl = {}\nid = "a"\n')
+    assert "conditions.0.protocl: a condition may override only" in message
+    assert "did you mean 'protocol'?" in message
+    message = error_of(tmp_path, registry, BASE + "\n[[conditions]]\nbackend = {}\n")
+    assert "conditions.0.id: every condition needs an id" in message
+    text = BASE + '\n[[conditions]]\nid = "a"\n\n[[conditions]]\nid = "a"\n'
+    assert "two conditions share the id 'a'" in error_of(tmp_path, registry, text)
+
+
+def test_set_overrides(tmp_path: Path, registry: Registry) -> None:
+    scenario = load(tmp_path, registry, BASE, "protocol.train.iterations=400",
+                    "scenario.seeds=3", "controllers.random.label=rnd",
+                    "protocol.test.enabled=false", "textures.train=natural-holdout")
+    job = scenario.jobs()[0]
+    assert job.config["protocol"]["train"]["iterations"] == 400
+    assert job.config["protocol"]["test"]["enabled"] is False
+    assert job.controller == "rnd" and scenario.seeds == 3
+    assert job.config["textures"]["train"] == "natural-holdout"
+    assert scenario.overrides[0] == "protocol.train.iterations=400"
+
+
+def test_set_override_errors(tmp_path: Path, registry: Registry) -> None:
+    message = error_of(tmp_path, registry, BASE, "protocol.train.iterations")
+    assert "expected KEY=VALUE" in message
+    message = error_of(tmp_path, registry, BASE, "controllers.3.params.x=1")
+    assert "index 3 is out of range (the list has 1 item(s))" in message
+    message = error_of(tmp_path, registry, BASE, "controllers.aec.params.x=1")
+    assert "no list item labelled or named 'aec' (items: random)" in message
+    message = error_of(tmp_path, registry, BASE, "perturbations.0.params.angle=1")
+    assert "there is no list 'perturbations' to index" in message
+    message = error_of(tmp_path, registry, BASE, "protocol.trian.iterations=1")
+    assert "protocol.trian: unknown key; did you mean 'train'?" in message
+
+
+def test_the_shipped_scenarios_validate(registry: Registry) -> None:
+    from conftest import SCENARIOS
+
+    files = sorted(SCENARIOS.glob("*.toml"))
+    assert files
+    for path in files:
+        assert load_scenario(path, registry).jobs()

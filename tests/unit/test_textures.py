@@ -1,0 +1,47 @@
+"""Texture sets: the shipped natural images (24 + 5, disjoint) and a folder of your own."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from vbench.api import ComponentError, TextureSet
+from vbench_textures import folder_set
+
+
+def test_training_and_test_sets_are_disjoint_natural_images(natural: TextureSet,
+                                                            holdout: TextureSet) -> None:
+    assert len(natural) == 24 and len(holdout) == 5
+    train = {t.pixels.tobytes() for t in natural.textures}
+    test = {t.pixels.tobytes() for t in holdout.textures}
+    assert len(train) == 24 and not train & test
+    for texture in (*natural.textures, *holdout.textures):
+        pixels = texture.pixels
+        assert pixels.dtype == np.float32 and pixels.shape[0] == pixels.shape[1] >= 256
+        assert pixels.min() >= 0.0 and pixels.max() <= 1.0 and pixels.std() > 0.05
+        assert not pixels.flags.writeable
+
+
+def test_a_folder_of_images(tmp_path: Path) -> None:
+    rng = np.random.default_rng(0)
+    Image.fromarray((rng.random((40, 60, 3)) * 255).astype(np.uint8)).save(tmp_path / "b.png")
+    Image.fromarray((rng.random((50, 50)) * 255).astype(np.uint8)).save(tmp_path / "a.jpg")
+    (tmp_path / "notes.txt").write_text("not an image")
+    textures = folder_set(str(tmp_path))
+    assert [t.name.rsplit("/", 1)[-1] for t in textures.textures] == ["a.jpg", "b.png"]
+    assert textures.textures[1].pixels.shape == (40, 40)
+
+
+def test_folder_errors(tmp_path: Path) -> None:
+    with pytest.raises(ComponentError, match="needs a path"):
+        folder_set(None)
+    with pytest.raises(ComponentError, match="not found"):
+        folder_set(str(tmp_path / "missing"))
+    with pytest.raises(ComponentError, match="holds no images"):
+        folder_set(str(tmp_path))
+    (tmp_path / "broken.png").write_bytes(b"not a png")
+    with pytest.raises(ComponentError, match=r"cannot read texture image .*broken\.png"):
+        folder_set(str(tmp_path))
