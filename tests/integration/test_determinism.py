@@ -54,7 +54,7 @@ def test_two_runs_are_bit_identical(tmp_path: Path) -> None:
     first, second = snapshot(tmp_path / "a.db"), snapshot(tmp_path / "b.db")
     assert first == second and len(first) == 2
     # and the two seeds differ
-    (m0, s0), (m1, s1) = first[("default", 0)], first[("default", 1)]
+    s0, s1 = first[("default", 0)][1], first[("default", 1)][1]
     assert s0["train/error"] != s1["train/error"]
 
 
