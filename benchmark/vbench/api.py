@@ -224,6 +224,7 @@ class ControllerContext:
 
     rng: np.random.Generator
     seed: np.random.SeedSequence
+    seed_index: int = 0
     actions_deg: tuple[float, ...] = PAPER_ACTIONS_DEG
 
 

@@ -77,7 +77,8 @@ def run_job(job: Job, reporter: JobReporter | None = None,
             for item in config["perturbations"]]
         controller: Controller = _build(
             registry, "controller", config["controller"],
-            ControllerContext(np.random.default_rng(seeds.controller), seeds.controller))
+            ControllerContext(np.random.default_rng(seeds.controller), seeds.controller,
+                              seed_index=config["seed"]["index"]))
         eyes = Eyes(backend, perturbations, controller.observation_size)
         train_set = load_texture_set(registry, config["textures"]["train"])
         train_schedule = make_schedule(train_config, len(train_set),

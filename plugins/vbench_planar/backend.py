@@ -153,14 +153,32 @@ class PlanarBackend(Backend):
     def image_to_texel(self, eye: Eye) -> tuple[np.ndarray, bool]:
         """The inverse homography (pixel -> level-0 texel) and whether it is separable.
 
-        Cached until the pose or the stimulus changes.
+        In closed form, H^-1 = P^-1 R K^-1 with P = M - C e3^T: no matrix inversion in
+        the loop. Cached until the pose or the stimulus changes.
         """
         cached = self._image_to_texel.get(eye)
         if cached is None:
-            inverse = np.linalg.inv(self.texel_to_image(eye))
+            f, cx, cy = self.camera.focal_px, self.camera.cx, self.camera.cy
+            n = self._texture_size()
+            side = self.params.plane_size_m
+            step = side / n
+            offset = side * (0.5 / n - 0.5)
+            half = math.radians(self._vergence) / 2.0
+            sign = 1.0 if eye == "left" else -1.0
+            c, s = math.cos(half), sign * math.sin(half)  # R = R_y(+-half)
+            eye_x = -sign * self.camera.baseline_m / 2.0
+            d = self._depth
+            # R K^-1, row by row; then P^-1 = [[1/step, 0, -(offset - eye_x)/(step d)],
+            # [0, 1/step, -offset/(step d)], [0, 0, 1/d]] on the left
+            r0 = (c / f, 0.0, -c * cx / f + s)
+            r1 = (0.0, 1.0 / f, -cy / f)
+            r2 = (-s / f, 0.0, s * cx / f + c)
+            a0, a1 = -(offset - eye_x) / d, -offset / d
+            inverse = np.array([[(r0[k] + a0 * r2[k]) / step for k in range(3)],
+                                [(r1[k] + a1 * r2[k]) / step for k in range(3)],
+                                [r2[k] / d for k in range(3)]])
             inverse /= inverse[2, 2]
-            scale = float(np.abs(inverse).max())
-            separable = abs(inverse[0, 1]) + abs(inverse[2, 1]) <= 1e-12 * scale
+            separable = inverse[0, 1] == 0.0 and inverse[2, 1] == 0.0
             cached = (inverse, separable)
             self._image_to_texel[eye] = cached
         return cached

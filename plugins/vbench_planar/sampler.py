@@ -72,6 +72,8 @@ def render_separable(out: np.ndarray, image_to_texel: np.ndarray, x0: int, y0: i
     col_s = np.empty(cols, np.float64)
     row_base = np.empty(cols, np.float64)
     row_step = np.empty(cols, np.float64)
+    col_inside = np.empty(cols, np.bool_)
+    col_outside = np.empty(cols, np.bool_)
     for j in range(cols):
         u = float(x0 + j)
         w = scale / (h[2, 0] * u + h[2, 2])
@@ -81,13 +83,15 @@ def render_separable(out: np.ndarray, image_to_texel: np.ndarray, x0: int, y0: i
         col_frac[j] = s - col0[j]
         row_base[j] = (h[1, 0] * u + h[1, 2]) * w
         row_step[j] = h[1, 1] * w
-    edges = False
+        col_inside[j] = 0 <= col0[j] < last_col
+        col_outside[j] = col0[j] < -1 or col0[j] > last_col
+    fill = np.float32(background)
     for i in range(rows):
         v = float(y0 + i)
         for j in range(cols):
             t = row_base[j] + row_step[j] * v
-            c0 = col0[j]
-            if t >= 0.0 and t < last_row and c0 >= 0 and c0 < last_col:
+            if col_inside[j] and 0.0 <= t < last_row:
+                c0 = col0[j]
                 t0 = int(t)
                 ft = np.float32(t - t0)
                 fs = col_frac[j]
@@ -98,16 +102,10 @@ def render_separable(out: np.ndarray, image_to_texel: np.ndarray, x0: int, y0: i
                 top = a + fs * (b - a)
                 bottom = c + fs * (d - c)
                 out[i, j] = top + ft * (bottom - top)
+            elif col_outside[j] or t < -1.0 or t >= last_row + 1:
+                out[i, j] = fill
             else:
-                edges = True
-    if edges:  # a second pass keeps the main loop free of the slow path
-        for i in range(rows):
-            v = float(y0 + i)
-            for j in range(cols):
-                t = row_base[j] + row_step[j] * v
-                c0 = col0[j]
-                if not (t >= 0.0 and t < last_row and c0 >= 0 and c0 < last_col):
-                    out[i, j] = _bilinear_edge(level, col_s[j], t, background)
+                out[i, j] = _bilinear_edge(level, col_s[j], t, background)
 
 
 @numba.njit(cache=True, fastmath=True)

@@ -135,3 +135,16 @@ def test_params_are_validated() -> None:
         PlanarParams(vergence_min_deg=10, vergence_max_deg=5)
     with pytest.raises(ValidationError):
         PlanarParams(sampling="nearest")  # type: ignore[arg-type]
+
+
+def test_closed_form_inverse_homography_matches_numerical_inversion(
+        backend: PlanarBackend) -> None:
+    for depth, vergence in [(0.5, 3.0), (1.7, 12.0), (1.0, 0.0)]:
+        backend.set_stimulus(backend._texture, depth)  # type: ignore[arg-type]
+        backend.set_vergence(vergence)
+        for eye in ("left", "right"):
+            inverse, separable = backend.image_to_texel(eye)
+            numeric = np.linalg.inv(backend.texel_to_image(eye))
+            np.testing.assert_allclose(inverse, numeric / numeric[2, 2], rtol=1e-10,
+                                       atol=1e-12)
+            assert separable

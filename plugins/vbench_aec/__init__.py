@@ -1,0 +1,16 @@
+"""The intrinsically motivated coder of Lonini et al. 2013 (active efficient coding)."""
+
+from __future__ import annotations
+
+from vbench import hookimpl
+from vbench_aec.controller import AEC
+from vbench_aec.params import AECParams
+
+__all__ = ["AEC", "AECParams"]
+
+
+@hookimpl
+def vbench_register_controllers(register):  # type: ignore[no-untyped-def]
+    register("aec", AEC.from_params, params=AECParams,
+             description="sparse coding + natural actor-critic, rewarded by its own "
+                         "reconstruction error (the paper's model)")

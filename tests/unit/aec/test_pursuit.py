@@ -1,0 +1,131 @@
+"""Matching pursuit against a direct reference; merging, residuals, features, basis learning."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from vbench_aec.coder import SparseCoder
+from vbench_aec.pursuit import learn_atoms, matching_pursuit, summarise, update_gram
+
+
+def dictionary(atoms: int, dims: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    phi = rng.uniform(-0.5, 0.5, (atoms, dims))
+    return (phi / np.linalg.norm(phi, axis=1, keepdims=True)).astype(np.float32)
+
+
+def direct_pursuit(x: np.ndarray, phi: np.ndarray, steps: int) -> tuple[list[int], np.ndarray,
+                                                                         list[float]]:
+    """Plain MP written out: correlate the residual with every atom at every step."""
+    residual = x.astype(np.float64)
+    coefficients = np.zeros(phi.shape[0])
+    picked, norms = [], [float(residual @ residual)]
+    for _ in range(steps):
+        corr = phi.astype(np.float64) @ residual
+        k = int(np.argmax(np.abs(corr)))
+        picked.append(k)
+        coefficients[k] += corr[k]
+        residual = residual - corr[k] * phi[k]
+        norms.append(float(residual @ residual))
+    return picked, coefficients, norms
+
+
+@pytest.mark.parametrize(("atoms", "dims", "steps"), [(12, 8, 5), (40, 16, 10), (288, 128, 10)])
+def test_pursuit_matches_the_direct_reference(atoms: int, dims: int, steps: int) -> None:
+    phi = dictionary(atoms, dims, seed=atoms)
+    patches = np.random.default_rng(1).standard_normal((6, dims)).astype(np.float32)
+    corr = patches @ phi.T
+    picked = np.empty((6, steps), np.int64)
+    values = np.empty((6, steps), np.float32)
+    matching_pursuit(corr, phi @ phi.T, steps, picked, values)
+    for p in range(6):
+        atoms_ref, coefficients_ref, norms = direct_pursuit(patches[p], phi, steps)
+        assert list(picked[p]) == atoms_ref
+        dense = np.zeros(atoms)
+        np.add.at(dense, picked[p], values[p])
+        np.testing.assert_allclose(dense, coefficients_ref, atol=2e-5)
+        assert all(b <= a + 1e-9 for a, b in itertools.pairwise(norms))
+        # what the pursuit leaves in corr is Phi^T of the residual
+        residual = patches[p] - dense @ phi
+        np.testing.assert_allclose(corr[p], phi @ residual, atol=2e-5)
+
+
+def test_an_atom_picked_twice_has_its_coefficients_summed() -> None:
+    phi = np.eye(4, dtype=np.float32)
+    patches = np.array([[1.0, 2.0, 0.0, 0.0]], np.float32)
+    atoms = np.array([[1, 0, 1]], np.int64)
+    values = np.array([[1.5, 1.0, 0.5]], np.float32)
+    merged = np.empty_like(values)
+    residual = np.empty_like(patches)
+    features = np.empty(4, np.float32)
+    error = summarise(patches, phi, atoms, values, merged, residual, features)
+    np.testing.assert_array_equal(merged, [[2.0, 1.0, 0.0]])
+    np.testing.assert_allclose(residual, [[0.0, 0.0, 0.0, 0.0]])
+    np.testing.assert_allclose(features, [1.0, 4.0, 0.0, 0.0])
+    assert error == 0.0
+
+
+def test_error_and_features_follow_eqs_2_and_3() -> None:
+    rng = np.random.default_rng(5)
+    coder = SparseCoder(bases=50, dims=16, patches=9, steps=4, rng=rng)
+    patches = rng.standard_normal((9, 16)).astype(np.float32)
+    error, features = coder.encode(patches)
+    a = coder.coefficients()
+    residual = patches - a @ coder.dictionary
+    assert error == pytest.approx(float(np.sum(residual ** 2) / np.sum(patches ** 2)), rel=1e-5)
+    np.testing.assert_allclose(features, np.mean(a ** 2, axis=0), rtol=1e-5, atol=1e-7)
+    np.testing.assert_allclose(coder.residual(), residual, atol=1e-5)
+    assert (np.count_nonzero(a, axis=1) <= 4).all()
+
+
+def test_basis_learning_is_a_normalised_gradient_step() -> None:
+    rng = np.random.default_rng(2)
+    coder = SparseCoder(bases=30, dims=16, patches=9, steps=3, rng=rng)
+    patches = rng.standard_normal((9, 16)).astype(np.float32)
+    coder.encode(patches)
+    before = coder.dictionary.astype(np.float64).copy()
+    a = coder.coefficients().astype(np.float64)
+    residual = coder.residual().astype(np.float64)
+    expected = before + 0.5 * (a.T @ residual) / 9  # Phi += eta E A^T / P, atoms as rows
+    used = np.abs(a).sum(axis=0) > 0
+    expected[used] /= np.linalg.norm(expected[used], axis=1, keepdims=True)
+    coder.learn(0.5)
+    np.testing.assert_allclose(coder.dictionary, expected, atol=1e-6)
+    np.testing.assert_allclose(np.linalg.norm(coder.dictionary, axis=1), 1.0, atol=1e-6)
+
+
+def test_first_order_gram_update_tracks_the_exact_gram() -> None:
+    rng = np.random.default_rng(3)
+    coder = SparseCoder(bases=288, dims=128, patches=81, steps=10, rng=rng, gram_refresh=10**6)
+    for _ in range(20):
+        coder.encode(rng.standard_normal((81, 128)).astype(np.float32) * 0.1)
+        coder.learn(0.1)
+    exact = coder.dictionary @ coder.dictionary.T
+    assert np.abs(coder.gram - exact).max() < 1e-4
+    np.testing.assert_allclose(np.diag(coder.gram), 1.0)
+    coder.refresh_gram()
+    np.testing.assert_allclose(coder.gram, exact, atol=1e-6)
+
+
+def test_the_gram_is_refreshed_on_schedule() -> None:
+    rng = np.random.default_rng(4)
+    coder = SparseCoder(bases=40, dims=16, patches=9, steps=3, rng=rng, gram_refresh=3)
+    for _ in range(3):
+        coder.encode(rng.standard_normal((9, 16)).astype(np.float32))
+        coder.learn(0.2)
+    np.testing.assert_array_equal(coder.gram, coder.dictionary @ coder.dictionary.T)
+
+
+def test_kernels_reject_nothing_silently_on_a_zero_patch() -> None:
+    coder = SparseCoder(bases=20, dims=8, patches=2, steps=2, rng=np.random.default_rng(0))
+    error, features = coder.encode(np.zeros((2, 8), np.float32))
+    assert error == 0.0 and not features.any()
+    inverse = np.empty(20, np.float32)
+    assert learn_atoms(coder.dictionary, coder.residual(), coder._atoms, coder._merged, 0.1,
+                       inverse) == 0
+    scratch = np.zeros((20, 20), np.float32)
+    update_gram(coder.gram, coder._corr, coder._atoms, coder._merged, 0.1, inverse, scratch)
+    assert not scratch.any()
