@@ -12,7 +12,13 @@ from collections.abc import Sequence
 import click
 
 from vbench import __version__
-from vbench.commands import plugins_command, results_command, run_command, validate_command
+from vbench.commands import (
+    leaderboard_command,
+    plugins_command,
+    results_command,
+    run_command,
+    validate_command,
+)
 from vbench.errors import VbenchError
 from vbench.plugins import add_commands, default_registry
 
@@ -26,7 +32,7 @@ def build_cli() -> click.Group:
         """vbench: benchmark vergence controllers on simulated and real binocular heads."""
 
     for command in (run_command.run, validate_command.validate, plugins_command.plugins,
-                    results_command.results):
+                    results_command.results, leaderboard_command.leaderboard):
         cli.add_command(command)
     add_commands(default_registry(), cli)
     return cli

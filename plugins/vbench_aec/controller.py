@@ -9,6 +9,7 @@ change from the pooled coefficients, and (in training) adapt both dictionaries.
 from __future__ import annotations
 
 import io
+import zipfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -104,8 +105,15 @@ class AEC(Controller):
         return arrays
 
     def save_state(self, path: Path) -> None:
+        """An .npz file (a zip of .npy arrays), byte-identical for an identical state."""
         buffer = io.BytesIO()
-        np.savez_compressed(buffer, **self.state())
+        with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+            for name, array in self.state().items():
+                member = io.BytesIO()
+                np.lib.format.write_array(member, np.asarray(array), allow_pickle=False)
+                info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+                info.compress_type = zipfile.ZIP_DEFLATED
+                archive.writestr(info, member.getvalue())
         path.write_bytes(buffer.getvalue())
 
     def load_state(self, path: Path) -> None:

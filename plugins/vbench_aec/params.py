@@ -14,9 +14,10 @@ class AECParams(Params):
     bases: int = Field(288, ge=1, le=4096, description="basis functions per scale")
     pursuit_steps: int = Field(10, ge=1, le=64,
                                description="matching pursuit steps (non-zero coefficients)")
-    basis_rate: float = Field(0.1, ge=0.0, le=10.0,
-                              description="eta of Phi += eta E A^T / patches (the paper gives "
-                                          "none; 0.01 in the original code, 0.1-0.5 later)")
+    basis_rate: float = Field(0.5, ge=0.0, le=10.0,
+                              description="eta of Phi += eta E A^T / patches; the paper gives "
+                                          "none (0.01 in the original code, 0.1-0.5 later); "
+                                          "0.5 failed least in our control runs")
     freeze_bases: bool = Field(False, description="keep the bases fixed (the policy learns)")
     gram_refresh: int = Field(
         100, ge=1, le=100_000, description="recompute the Gram matrix exactly every this many "

@@ -1,0 +1,52 @@
+"""``vbench leaderboard``: stored results -> Markdown, CSV and HTML tables and PNG figures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from vbench.commands.options import db_option
+from vbench.errors import VbenchError
+from vbench.figures import ame_curves, error_boxes
+from vbench.leaderboard import build_rows, csv_text, html_table, markdown
+from vbench.results import ResultStore
+
+
+@click.command()
+@db_option
+@click.option("--scenario", "scenarios", multiple=True,
+              help="Only these scenarios (repeatable; default: all).")
+@click.option("--out", "out", default="leaderboard", show_default=True,
+              type=click.Path(file_okay=False), help="Folder for the tables and figures.")
+@click.option("--figures/--no-figures", default=True, help="Draw the AME and test figures.")
+def leaderboard(db: str, scenarios: tuple[str, ...], out: str, figures: bool) -> int:
+    """Tables (mean and 95% bootstrap CI over seeds) and figures, one set per scenario."""
+    if not Path(db).exists():
+        raise VbenchError(f"{db}: no results database (run a scenario first, or pass --db)")
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    with ResultStore(db) as store:
+        rows = build_rows(store, scenarios or None)
+        if not rows:
+            raise VbenchError(f"{db}: no finished runs"
+                              + (f" of {', '.join(scenarios)}" if scenarios else ""))
+        names = sorted({row.scenario for row in rows})
+        sections, pages = [], []
+        for name in names:
+            mine = [row for row in rows if row.scenario == name]
+            sections.append(markdown(mine, name))
+            pages.append(html_table(mine, name))
+            (folder / f"{name}.csv").write_text(csv_text(mine), encoding="utf-8")
+            if figures:
+                runs = store.runs(scenario=name, status="finished")
+                ame_curves(store, runs, folder / f"{name}_ame.png", f"{name}: AME in training")
+                error_boxes(store, runs, folder / f"{name}_test.png", f"{name}: greedy test")
+        (folder / "README.md").write_text("# vbench leaderboard\n\n" + "\n".join(sections),
+                                          encoding="utf-8")
+        (folder / "index.html").write_text(
+            "<!doctype html><meta charset=utf-8><title>vbench leaderboard</title>"
+            "<style>td,th{padding:2px 8px;border-bottom:1px solid #ddd}</style>\n"
+            + "".join(pages), encoding="utf-8")
+    click.echo(f"wrote {len(rows)} row(s) of {len(names)} scenario(s) to {folder}/")
+    return 0

@@ -1,0 +1,159 @@
+"""Results -> leaderboard tables: per scenario, condition and controller, over seeds.
+
+Each cell is a mean over seeds with a percentile-bootstrap 95% confidence interval
+(resampling seeds; a fixed generator, so tables are reproducible). Every row records
+how many seeds it pools and the versions and git revisions they ran with.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vbench.metrics import ame_curve, stimulus_errors
+from vbench.results import ResultStore, RunRow
+
+#: Training iterations at which the AME curve is reported (if the run is that long).
+CHECKPOINTS = (10_000, 50_000)
+COLUMNS = ("ame_final", "tail_mean", "tail_median", "test_median", "test_q1", "test_q3")
+BOOTSTRAP_SAMPLES = 4000
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A mean over seeds and its bootstrap confidence interval."""
+
+    mean: float
+    low: float
+    high: float
+    count: int
+
+    def format(self, digits: int = 2) -> str:
+        if self.count == 0:
+            return "-"
+        if self.count == 1:
+            return f"{self.mean:.{digits}f}"
+        return f"{self.mean:.{digits}f} [{self.low:.{digits}f}, {self.high:.{digits}f}]"
+
+
+def bootstrap_mean(values: Sequence[float], samples: int = BOOTSTRAP_SAMPLES,
+                   confidence: float = 0.95, seed: int = 0) -> Estimate:
+    """The mean of ``values`` with a percentile-bootstrap interval (NaNs dropped)."""
+    data = np.asarray([v for v in values if v is not None and np.isfinite(v)], dtype=float)
+    if data.size == 0:
+        return Estimate(float("nan"), float("nan"), float("nan"), 0)
+    if data.size == 1:
+        return Estimate(float(data[0]), float(data[0]), float(data[0]), 1)
+    rng = np.random.default_rng(seed)
+    means = data[rng.integers(0, data.size, size=(samples, data.size))].mean(axis=1)
+    tail = (1.0 - confidence) / 2.0
+    low, high = np.quantile(means, [tail, 1.0 - tail])
+    return Estimate(float(data.mean()), float(low), float(high), int(data.size))
+
+
+@dataclass
+class Row:
+    """One leaderboard row: a (scenario, condition, controller) over its seeds."""
+
+    scenario: str
+    condition: str
+    controller: str
+    backend: str
+    seeds: list[int]
+    cells: dict[str, Estimate] = field(default_factory=dict)
+    versions: set[str] = field(default_factory=set)
+    revisions: set[str] = field(default_factory=set)
+
+
+def checkpoint_values(store: ResultStore, run: RunRow) -> dict[str, float]:
+    """The AME curve of a run at the checkpoints its length reaches."""
+    protocol = run.config["protocol"]["train"]
+    period, window = protocol["stimulus_period"], protocol["ame_window"]
+    curve = ame_curve(stimulus_errors(store.series(run.id, "train/error"), period),
+                      max(1, window // period))
+    values = {}
+    for iteration in CHECKPOINTS:
+        if iteration <= protocol["iterations"]:
+            values[f"ame_{iteration // 1000}k"] = float(curve[iteration // period - 1])
+    return values
+
+
+def build_rows(store: ResultStore, scenarios: Iterable[str] | None = None) -> list[Row]:
+    """Aggregate the finished runs of the given scenarios (all if None)."""
+    wanted = set(scenarios) if scenarios else None
+    groups: dict[tuple[str, str, str], list[RunRow]] = {}
+    for run in store.runs(status="finished"):
+        if wanted is None or run.scenario in wanted:
+            groups.setdefault((run.scenario, run.condition, run.controller), []).append(run)
+    rows = []
+    for (scenario, condition, controller), runs in groups.items():
+        row = Row(scenario, condition, controller, runs[0].backend,
+                  sorted(r.seed_index for r in runs))
+        per_run = [dict(r.metrics, **checkpoint_values(store, r)) for r in runs]
+        for name in (*[f"ame_{c // 1000}k" for c in CHECKPOINTS], *COLUMNS):
+            row.cells[name] = bootstrap_mean([m.get(name, float("nan")) for m in per_run])
+        for run in runs:
+            row.versions.add(", ".join(f"{k} {v}" for k, v in sorted(run.versions.items())
+                                       if k in ("python", "numpy")) or "?")
+            row.revisions.add(run.git_revision or "unknown")
+        rows.append(row)
+    return rows
+
+
+def table_columns(rows: Sequence[Row]) -> list[str]:
+    """The metric columns that at least one row has a value for."""
+    names = [f"ame_{c // 1000}k" for c in CHECKPOINTS] + list(COLUMNS)
+    return [n for n in names if any(row.cells[n].count for row in rows)]
+
+
+def markdown(rows: Sequence[Row], title: str) -> str:
+    columns = table_columns(rows)
+    lines = [f"## {title}", "",
+             "Mean over seeds [95% bootstrap CI], degrees. `ame_final`: the last value of "
+             "the AME curve (eq. 8); `tail_*`: the last 1,000 training stimuli; `test_*`: "
+             "the greedy test on held-out textures.", "",
+             "| condition | controller | seeds | " + " | ".join(columns) + " |",
+             "|---|---|---|" + "---|" * len(columns)]
+    for row in rows:
+        cells = " | ".join(row.cells[c].format() for c in columns)
+        lines.append(f"| {row.condition} | {row.controller} | {len(row.seeds)} | {cells} |")
+    revisions = sorted({r for row in rows for r in row.revisions})
+    lines += ["", f"Backends: {', '.join(sorted({row.backend for row in rows}))}. "
+              f"Git revisions: {', '.join(revisions)}.", ""]
+    return "\n".join(lines)
+
+
+def csv_text(rows: Sequence[Row]) -> str:
+    columns = table_columns(rows)
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    header = ["scenario", "condition", "controller", "backend", "seeds"]
+    for name in columns:
+        header += [name, f"{name}_low", f"{name}_high"]
+    writer.writerow(header)
+    for row in rows:
+        line: list[object] = [row.scenario, row.condition, row.controller, row.backend,
+                              len(row.seeds)]
+        for name in columns:
+            cell = row.cells[name]
+            line += [f"{cell.mean:.6g}", f"{cell.low:.6g}", f"{cell.high:.6g}"]
+        writer.writerow(line)
+    return buffer.getvalue()
+
+
+def html_table(rows: Sequence[Row], title: str) -> str:
+    columns = table_columns(rows)
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in
+                   ("condition", "controller", "seeds", *columns))
+    body = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in
+                         (row.condition, row.controller, len(row.seeds),
+                          *(row.cells[c].format() for c in columns))) + "</tr>"
+        for row in rows)
+    return (f"<h2>{html.escape(title)}</h2>\n<table>\n<thead><tr>{head}</tr></thead>\n"
+            f"<tbody>{body}</tbody>\n</table>\n")

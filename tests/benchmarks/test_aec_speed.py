@@ -1,0 +1,106 @@
+"""Speed of the AEC training loop and of its stages (one core: one BLAS thread).
+
+Run with ``pytest tests/benchmarks --benchmark-enable``. The loop benchmark is one full
+training iteration: planar rendering of both 128 px windows, pre-processing, both
+sparse coders (pursuit, basis and Gram updates) and the actor-critic.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from threadpoolctl import threadpool_limits
+
+from vbench.api import ControllerContext
+from vbench.observation import Eyes
+from vbench_aec import AEC, AECParams
+from vbench_planar import PlanarBackend
+
+
+@pytest.fixture(autouse=True)
+def one_thread():  # type: ignore[no-untyped-def]
+    with threadpool_limits(limits=1):
+        yield
+
+
+@pytest.fixture
+def trained(natural):  # type: ignore[no-untyped-def]
+    """An AEC after 2,000 training iterations, its backend and eyes, and a step function."""
+    sequence = np.random.SeedSequence(0)
+    aec = AEC(AECParams(), ControllerContext(np.random.default_rng(sequence), sequence))
+    backend = PlanarBackend()
+    eyes = Eyes(backend, [], aec.observation_size)
+    rng = np.random.default_rng(1)
+    counter = itertools.count()
+
+    def step() -> None:
+        i = next(counter)
+        if i % 10 == 0:
+            backend.set_stimulus(natural.textures[int(rng.integers(len(natural)))],
+                                 float(rng.uniform(0.5, 2.0)))
+            backend.set_vergence(float(rng.integers(1, 17)))
+        change = aec.act(eyes.observe(), i % 10 == 0)
+        backend.set_vergence(backend.vergence_deg + change)
+
+    for _ in range(2000):
+        step()
+    return aec, eyes, step
+
+
+@pytest.mark.benchmark(group="aec-loop")
+def test_training_iteration(benchmark, trained) -> None:  # type: ignore[no-untyped-def]
+    _, _, step = trained
+    benchmark.pedantic(step, rounds=3000, warmup_rounds=100)
+
+
+@pytest.mark.benchmark(group="aec-stages")
+def test_stage_observe(benchmark, trained) -> None:  # type: ignore[no-untyped-def]
+    _, eyes, _ = trained
+    benchmark(eyes.observe)
+
+
+@pytest.mark.benchmark(group="aec-stages")
+def test_stage_preprocess(benchmark, trained) -> None:  # type: ignore[no-untyped-def]
+    aec, eyes, _ = trained
+    frame = eyes.observe()
+
+    def preprocess() -> None:
+        for scale, buffer in zip(aec.scales, aec._patches, strict=True):
+            scale.extract(frame.left, frame.right, buffer)
+    benchmark(preprocess)
+
+
+@pytest.mark.benchmark(group="aec-stages")
+@pytest.mark.parametrize("scale", [0, 1], ids=["coarse", "fine"])
+def test_stage_encode(benchmark, trained, scale: int) -> None:  # type: ignore[no-untyped-def]
+    aec, eyes, _ = trained
+    frame = eyes.observe()
+    patches = aec.scales[scale].extract(frame.left, frame.right, aec._patches[scale].copy())
+    benchmark(aec.coders[scale].encode, patches)
+
+
+@pytest.mark.benchmark(group="aec-stages")
+@pytest.mark.parametrize("scale", [0, 1], ids=["coarse", "fine"])
+def test_stage_learn_bases(benchmark, trained, scale: int) -> None:  # type: ignore[no-untyped-def]
+    aec, eyes, _ = trained
+    frame = eyes.observe()
+    patches = aec.scales[scale].extract(frame.left, frame.right, aec._patches[scale].copy())
+    coder = aec.coders[scale]
+
+    def learn() -> None:
+        coder.encode(patches)
+        coder.learn(0.1)
+    benchmark(learn)
+
+
+@pytest.mark.benchmark(group="aec-stages")
+def test_stage_actor_critic(benchmark, trained) -> None:  # type: ignore[no-untyped-def]
+    aec, eyes, _ = trained
+    state, _ = aec.encode(eyes.observe())
+
+    def learn_and_act() -> None:
+        aec.learner.learn(state, -0.5)
+        aec.learner.act(state, aec.rng, greedy=False)
+    benchmark(learn_and_act)

@@ -1,0 +1,64 @@
+"""The AEC learns for real: a short training run verges far better than chance."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+from support import write_scenario
+
+from vbench.cli import main
+from vbench.metrics import stimulus_errors
+from vbench.results import ResultStore
+
+SHORT = """
+[scenario]
+name = "aec_short"
+seeds = 1
+seed = 3
+
+[protocol.train]
+iterations = {iterations}
+
+[protocol.test]
+iterations = 500
+
+[[controllers]]
+name = "aec"
+"""
+
+
+@pytest.mark.slow
+def test_a_short_training_run_verges_far_better_than_random(tmp_path: Path) -> None:
+    db = tmp_path / "r.db"
+    path = write_scenario(tmp_path, SHORT.format(iterations=20_000))
+    assert main(["run", str(path), "--db", str(db), "--no-progress"]) == 0
+    with ResultStore(db) as store:
+        (run,) = store.runs(status="finished")
+        late = stimulus_errors(store.series(run.id, "train/error"), 10)[-300:]
+        names = set(store.artifact_names(run.id))
+    assert float(np.mean(late)) < 3.0  # exploring; the random policy: ~7.5 deg
+    assert run.metrics["test_median"] < 1.0  # greedy, on held-out textures
+    assert {"bases.png", "controller_state"} <= names
+    folder = tmp_path / "artifacts" / "aec_short" / "default" / "aec" / "seed0"
+    with Image.open(folder / "bases.png") as image:
+        assert image.width > 400
+
+
+@pytest.mark.slow
+def test_aec_runs_are_bit_identical(tmp_path: Path) -> None:
+    path = write_scenario(tmp_path, SHORT.format(iterations=1500))
+    for name in ("a", "b"):
+        assert main(["run", str(path), "--db", str(tmp_path / f"{name}.db"),
+                     "--no-progress"]) == 0
+    stored = []
+    for name in ("a", "b"):
+        with ResultStore(tmp_path / f"{name}.db") as store:
+            (run,) = store.runs()
+            stored.append(({n: store.series(run.id, n).tobytes()
+                            for n in store.series_names(run.id)},
+                           store.artifact(run.id, "controller_state")))
+    assert stored[0] == stored[1]
+    assert "train/error_fine" in stored[0][0]

@@ -1,0 +1,133 @@
+"""The AEC controller: its parameters, a step, save/load, freezing, the bases image."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+from pydantic import ValidationError
+
+from vbench.api import PAPER_ACTIONS_DEG, ComponentError, ControllerContext, StereoFrame
+from vbench.observation import Eyes
+from vbench_aec import AEC, AECParams
+from vbench_planar import PlanarBackend
+
+
+def context(seed: int, index: int = 0) -> ControllerContext:
+    sequence = np.random.SeedSequence(seed)
+    return ControllerContext(np.random.default_rng(sequence), sequence, seed_index=index)
+
+
+def frames(natural, count: int, seed: int = 0) -> list[tuple[StereoFrame, bool]]:  # type: ignore[no-untyped-def]
+    """A fixed list of frames from stimuli at random depths and vergences."""
+    backend = PlanarBackend()
+    eyes = Eyes(backend, [], (128, 128))
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(count):
+        if i % 10 == 0:
+            backend.set_stimulus(natural.textures[int(rng.integers(len(natural)))],
+                                 float(rng.uniform(0.5, 2.0)))
+        backend.set_vergence(float(rng.uniform(1, 16)))
+        out.append((eyes.observe(), i % 10 == 0))
+    return out
+
+
+def test_defaults_are_the_papers() -> None:
+    params = AECParams()
+    assert (params.bases, params.pursuit_steps, params.patch_size) == (288, 10, 8)
+    assert (params.coarse_window, params.coarse_levels, params.fine_window) == (128, 3, 72)
+    assert (params.critic_rate, params.natural_rate, params.actor_rate) == (0.4, 0.4, 0.4)
+    assert (params.discount, params.weight_decay, params.average_reward_rate) == (0.3, 0.01,
+                                                                                 0.01)
+    aec = AEC(params, context(0))
+    assert aec.observation_size == (128, 128)
+    assert [s.patches for s in aec.scales] == [81, 81]
+    assert tuple(aec.actions) == PAPER_ACTIONS_DEG
+
+
+def test_parameters_are_validated() -> None:
+    with pytest.raises(ValidationError, match="smaller than a patch"):
+        AECParams(coarse_window=32, coarse_levels=3)
+    with pytest.raises(ValidationError, match="does not tile"):
+        AECParams(fine_stride=7)
+    with pytest.raises(ValidationError):
+        AECParams(basis_rate=-1)
+    with pytest.raises(ValidationError, match="pursuit_steps"):
+        AECParams(bases=4, pursuit_steps=5)
+
+
+def test_a_step_returns_an_action_and_reports_both_errors(natural) -> None:  # type: ignore[no-untyped-def]
+    aec = AEC(AECParams(), context(1))
+    for frame, new in frames(natural, 12):
+        change = aec.act(frame, new)
+        assert change in PAPER_ACTIONS_DEG
+        info = aec.diagnostics()
+        assert 0.0 < info["error_coarse"] < 1.0 and 0.0 < info["error_fine"] < 1.0
+
+
+def run(aec: AEC, stream) -> list[float]:  # type: ignore[no-untyped-def]
+    return [aec.act(frame, new) for frame, new in stream]
+
+
+def test_save_and_load_give_identical_subsequent_actions(natural, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    stream = frames(natural, 260)
+    trained = AEC(AECParams(), context(2))
+    run(trained, stream[:200])
+    trained.save_state(tmp_path / "state")
+    restored = AEC(AECParams(), context(99))
+    restored.load_state(tmp_path / "state")
+    for name in ("theta", "critic", "advantage"):
+        np.testing.assert_array_equal(getattr(restored.learner, name),
+                                      getattr(trained.learner, name))
+    trained.rng = np.random.default_rng(7)
+    restored.rng = np.random.default_rng(7)
+    trained.learner.forget()
+    assert run(trained, stream[200:]) == run(restored, stream[200:])  # learning goes on too
+    for mine, theirs in zip(trained.coders, restored.coders, strict=True):
+        np.testing.assert_array_equal(mine.dictionary, theirs.dictionary)
+
+
+def test_init_state_loads_per_seed_and_bad_states_are_clear_errors(natural,  # type: ignore[no-untyped-def]
+                                                                   tmp_path: Path) -> None:
+    AEC(AECParams(), context(3)).save_state(tmp_path / "seed1.npz")
+    loaded = AEC(AECParams(init_state=str(tmp_path / "seed{seed}.npz")), context(4, index=1))
+    assert loaded.coders[0].dictionary.shape == (288, 128)
+    with pytest.raises(ComponentError, match="state file not found"):
+        AEC(AECParams(init_state=str(tmp_path / "seed{seed}.npz")), context(4, index=2))
+    (tmp_path / "junk").write_bytes(b"junk")
+    with pytest.raises(ComponentError, match="cannot read state file"):
+        AEC(AECParams(init_state=str(tmp_path / "junk")), context(4))
+    with pytest.raises(ComponentError, match="does not fit"):
+        AEC(AECParams(bases=100, init_state=str(tmp_path / "seed1.npz")), context(4))
+
+
+def test_frozen_bases_and_testing_leave_what_they_should(natural) -> None:  # type: ignore[no-untyped-def]
+    stream = frames(natural, 30)
+    frozen = AEC(AECParams(freeze_bases=True), context(5))
+    bases = [c.dictionary.copy() for c in frozen.coders]
+    theta = frozen.learner.theta.copy()
+    run(frozen, stream)
+    assert all(np.array_equal(c.dictionary, b) for c, b in zip(frozen.coders, bases,
+                                                               strict=True))
+    assert not np.array_equal(frozen.learner.theta, theta)
+    tester = AEC(AECParams(), context(6))
+    tester.set_training(False)
+    bases = [c.dictionary.copy() for c in tester.coders]
+    theta = tester.learner.theta.copy()
+    first = run(tester, stream)
+    assert all(np.array_equal(c.dictionary, b) for c, b in zip(tester.coders, bases,
+                                                               strict=True))
+    np.testing.assert_array_equal(tester.learner.theta, theta)
+    assert first == run(tester, stream)  # greedy and frozen: the same actions again
+
+
+def test_the_bases_image_shows_both_scales(tmp_path: Path) -> None:
+    aec = AEC(AECParams(), context(7))
+    (path,) = aec.artifacts(tmp_path)
+    with Image.open(path) as image:
+        assert image.width > 2 * image.height / 2 and image.mode == "L"
+        pixels = np.asarray(image)
+    assert pixels.std() > 10
