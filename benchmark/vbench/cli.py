@@ -6,6 +6,7 @@ User errors print one message, never a Python traceback.
 
 from __future__ import annotations
 
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -38,6 +39,10 @@ def build_cli() -> click.Group:
     return cli
 
 
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt  # SIGTERM stops a run as Ctrl-C does: finished jobs are kept
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``vbench`` script; returns the exit code."""
     try:
@@ -62,4 +67,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def entry() -> None:
+    """The console script: SIGTERM stops a run as Ctrl-C does."""
+    signal.signal(signal.SIGTERM, _terminate)
     sys.exit(main())

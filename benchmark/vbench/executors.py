@@ -40,17 +40,27 @@ class SerialExecutor(Executor):
 
 
 class _QueueReporter:
-    """A picklable progress reporter that sends (key, phase, done, total) to the parent."""
+    """A picklable progress reporter that sends (key, phase, done, total) to the parent.
+
+    A worker whose parent has died (killed outright) stops at its next report instead
+    of running on as an orphan.
+    """
 
     def __init__(self, channel: Any, key: str) -> None:
         self.channel, self.key = channel, key
 
     def __call__(self, phase: str, done: int, total: int) -> None:
+        if os.getppid() != _parent.get("pid", os.getppid()):
+            os._exit(1)
         self.channel.put((self.key, phase, done, total))
+
+
+_parent: dict[str, int] = {}
 
 
 def _worker_init() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _parent["pid"] = os.getppid()
 
 
 def _run_in_worker(run_job: Callable[..., Any], job: Any, channel: Any) -> Any:

@@ -41,22 +41,47 @@ def finished(db: Path) -> dict[str, str | None]:
         return {run.job_key: run.finished_at for run in store.runs(status="finished")}
 
 
+def children(pid: int) -> list[int]:
+    found = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        text = (task / "children").read_text().split()
+        found += [int(child) for child in text]
+    return found
+
+
+def gone(pids: list[int], timeout: float = 20.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        alive = [p for p in pids if Path(f"/proc/{p}").exists()
+                 and "zombie" not in Path(f"/proc/{p}/status").read_text().lower()]
+        if not alive:
+            return True
+        time.sleep(0.2)
+    return False
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("jobs", ["1", "2"])
-def test_an_interrupted_run_keeps_finished_jobs_and_resumes(tmp_path: Path, jobs: str) -> None:
+@pytest.mark.parametrize(("jobs", "how"), [("1", "ctrl-c"), ("2", "ctrl-c"), ("2", "sigterm")])
+def test_an_interrupted_run_keeps_finished_jobs_and_resumes(tmp_path: Path, jobs: str,
+                                                            how: str) -> None:
     path = write_scenario(tmp_path, SLOW.format(iterations=300_000))
     db = tmp_path / "r.db"
-    command = [sys.executable, "-m", "vbench", "run", str(path), "--db", str(db),
-               "--jobs", jobs, "--no-progress"]
+    command = [sys.executable, "-c", "from vbench.cli import entry; entry()", "run", str(path),
+               "--db", str(db), "--jobs", jobs, "--no-progress"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True, start_new_session=True)
     deadline = time.monotonic() + 120
     while not finished(db) and time.monotonic() < deadline:
         time.sleep(0.2)
-    os.killpg(process.pid, signal.SIGINT)  # Ctrl-C reaches the whole process group
+    workers = children(process.pid)
+    if how == "ctrl-c":
+        os.killpg(process.pid, signal.SIGINT)  # Ctrl-C reaches the whole process group
+    else:
+        process.terminate()  # SIGTERM to the parent alone
     _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
+    assert gone(workers), "worker processes outlived the run"
     before = finished(db)
     assert 1 <= len(before) < 6
     rerun = subprocess.run(command, capture_output=True, text=True, timeout=300)

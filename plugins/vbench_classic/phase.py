@@ -1,0 +1,57 @@
+"""Phase correlation vergence (the cepstral family: Olson and Coombs 1991).
+
+The Hann-windowed foveae are Fourier transformed; the normalised cross-power spectrum
+F_L conj(F_R) / |F_L conj(F_R)| transforms back into a sharp peak at the shift between
+them (both components); its horizontal coordinate, refined by a parabola, is the
+disparity, and its height (in [0, 1]) the confidence. Unlike row matching it also
+absorbs a vertical offset, but blurring one eye flattens the phase it relies on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import Field
+
+from vbench.api import Controller, ControllerContext, StereoFrame
+from vbench_classic.command import CommandParams, VergenceCommand
+from vbench_classic.correlation import peak
+
+
+class PhaseParams(CommandParams):
+    window: int = Field(128, ge=8, le=240, description="side of the windowed fovea, px")
+    min_confidence: float = Field(0.05, ge=0.0, le=1.0,
+                                  description="hold still when the peak is lower")
+    regularisation: float = Field(1e-6, gt=0.0, description="added to |cross power|")
+
+
+class PhaseCorrelation(Controller):
+    """Shift estimation from the phase of the cross-power spectrum."""
+
+    def __init__(self, params: PhaseParams, context: ControllerContext) -> None:
+        self.params = params
+        self.command = VergenceCommand(params, context.actions_deg)
+        self.observation_size = (params.window, params.window)
+        hann = np.hanning(params.window)
+        self.taper = np.outer(hann, hann)
+        self.last_confidence = 0.0
+
+    def disparity(self, frame: StereoFrame) -> tuple[float, float]:
+        """(horizontal disparity px, peak height) of the fovea."""
+        left = (frame.left - frame.left.mean()) * self.taper
+        right = (frame.right - frame.right.mean()) * self.taper
+        cross = np.fft.rfft2(right) * np.conj(np.fft.rfft2(left))
+        cross /= np.abs(cross) + self.params.regularisation
+        surface = np.fft.fftshift(np.fft.irfft2(cross, s=left.shape))
+        row, col = np.unravel_index(int(np.argmax(surface)), surface.shape)
+        centre = self.params.window // 2
+        position, height = peak(surface[row])
+        if not 0 < col < surface.shape[1] - 1:
+            position = float(col)
+        return position - centre, float(height)
+
+    def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
+        disparity, self.last_confidence = self.disparity(frame)
+        return self.command(disparity, self.last_confidence)
+
+    def diagnostics(self) -> dict[str, float]:
+        return {"confidence": self.last_confidence}
