@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, Protocol
 
@@ -173,13 +173,15 @@ class Perturbation(ABC):
     def apply(self, image: np.ndarray, source: Box, box: Box) -> np.ndarray:
         """Transform ``image`` (covering ``source``) into the pixels of ``box``."""
 
-    def zero_disparity_vergence_deg(self, nominal_deg: float, depth_m: float,
-                                    camera: CameraModel) -> float:
-        """The vergence that nulls the disparity at the fixation point under this insult.
+    def source_point(self, x: float, y: float) -> tuple[float, float]:
+        """The input pixel that output pixel (x, y) shows (full-image coordinates).
 
-        ``nominal_deg`` is alpha* of the unperturbed head; most insults leave it there.
+        The protocol follows the fixation point (the image centre) back through the
+        chain to find where the right eye really looks, and so the vergence that nulls
+        the disparity there: a blur leaves it, a pan moves it. The default is the
+        identity, right for any insult that does not move the image.
         """
-        return nominal_deg
+        return x, y
 
 
 class Controller(ABC):
@@ -220,7 +222,12 @@ class Controller(ABC):
 
 @dataclass(frozen=True)
 class ControllerContext:
-    """What a controller factory gets besides its parameters."""
+    """What a controller factory gets besides its parameters.
+
+    ``rng`` is built from ``seed``; a controller that needs more independent streams
+    takes them from ``seed.spawn(n)`` (not ``default_rng(seed)``, which repeats ``rng``).
+    ``seed_index`` is the job's seed number (0 .. seeds - 1).
+    """
 
     rng: np.random.Generator
     seed: np.random.SeedSequence
@@ -245,7 +252,14 @@ class JobOutcome:
 
 
 class Executor(ABC):
-    """Runs jobs (picklable) and hands back each outcome as soon as it is known."""
+    """Runs jobs (picklable) and hands back each outcome as soon as it is known.
+
+    An executor that runs jobs in this process (``in_process = True``) is given a
+    ``run_job`` bound to the caller's plugin registry; others rebuild the registry from
+    the installed entry points in each worker.
+    """
+
+    in_process: bool = False
 
     @abstractmethod
     def run(self, jobs: Sequence[Any], run_job: Callable[..., Any],
@@ -263,5 +277,4 @@ class ExecutorOptions:
     """Executor settings from the command line."""
 
     workers: int = 1
-    extra: dict[str, str] = field(default_factory=dict)
 

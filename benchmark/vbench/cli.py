@@ -48,8 +48,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         result = build_cli().main(args=list(argv) if argv is not None else None,
                                   prog_name="vbench", standalone_mode=False)
-    except click.exceptions.Abort:
-        click.echo("interrupted", err=True)
+    except (click.exceptions.Abort, KeyboardInterrupt):
+        click.echo("interrupted: finished jobs are stored; run the same command again to "
+                   "resume", err=True)
         return INTERRUPTED
     except click.ClickException as exc:
         exc.show()
@@ -59,10 +60,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except VbenchError as exc:
         click.echo(f"error: {exc}", err=True)
         return exc.exit_code
-    except KeyboardInterrupt:
-        click.echo("interrupted: finished jobs are stored; run the same command again to "
-                   "resume", err=True)
-        return INTERRUPTED
+    except OSError as exc:
+        click.echo(f"error: {exc}", err=True)
+        return 1
     return int(result) if isinstance(result, int) else 0
 
 

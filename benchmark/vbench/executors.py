@@ -28,6 +28,8 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"
 class SerialExecutor(Executor):
     """Runs the jobs one after another in this process."""
 
+    in_process = True
+
     def __init__(self, options: ExecutorOptions | None = None) -> None:
         self.options = options or ExecutorOptions()
 
@@ -132,6 +134,7 @@ class ProcessPoolExecutor(Executor):
                 if broken:
                     return self._after_crash(pool, in_flight, queued, on_outcome)
         except BaseException:
+            _deliver_finished(in_flight, on_outcome)
             _terminate(pool)
             raise
         pool.shutdown(wait=True)
@@ -150,6 +153,15 @@ class ProcessPoolExecutor(Executor):
             else:
                 retry.append(job)
         return retry + queued
+
+
+def _deliver_finished(in_flight: dict[futures.Future[Any], Any],
+                      on_outcome: Callable[[JobOutcome], None]) -> None:
+    """Hand back the jobs that finished just before an interruption, so none is lost."""
+    for future in list(in_flight):
+        if future.done() and not future.cancelled() and future.exception() is None:
+            in_flight.pop(future)
+            on_outcome(future.result())
 
 
 def _terminate(pool: futures.ProcessPoolExecutor) -> None:

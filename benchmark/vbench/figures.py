@@ -12,32 +12,25 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from vbench.metrics import ame_curve, stimulus_errors
+from vbench.leaderboard import group_runs
+from vbench.metrics import stimulus_errors, training_curve
 from vbench.results import ResultStore, RunRow
 
 
-def _label(run: RunRow) -> str:
-    return f"{run.condition} / {run.controller}"
-
-
 def _groups(runs: Sequence[RunRow]) -> dict[str, list[RunRow]]:
-    groups: dict[str, list[RunRow]] = {}
-    for run in runs:
-        groups.setdefault(_label(run), []).append(run)
-    return groups
+    """Seeds of one configuration, labelled as the leaderboard does."""
+    return {f"{condition} / {controller}": members
+            for _, condition, controller, members in group_runs(runs)}
 
 
 def ame_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: str) -> None:
     """AME against training iterations: mean over seeds, shaded one standard deviation."""
     figure, axes = plt.subplots(figsize=(8, 4.5))
     for label, group in _groups(runs).items():
-        curves = []
-        for run in group:
-            protocol = run.config["protocol"]["train"]
-            period = protocol["stimulus_period"]
-            errors = store.series(run.id, "train/error")
-            curves.append(ame_curve(stimulus_errors(errors, period),
-                                    max(1, protocol["ame_window"] // period)))
+        protocol = group[0].config["protocol"]["train"]  # one configuration per group
+        period = protocol["stimulus_period"]
+        curves = [training_curve(store.series(run.id, "train/error"), period,
+                                 protocol["ame_window"]) for run in group]
         length = min(len(c) for c in curves)
         stack = np.stack([c[:length] for c in curves])
         iterations = (np.arange(length) + 1) * period

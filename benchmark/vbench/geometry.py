@@ -98,6 +98,23 @@ class CameraModel:
         """alpha* = 2 atan(b / 2d): the vergence fixating a point straight ahead at ``depth_m``."""
         return math.degrees(2.0 * math.atan(self.baseline_m / (2.0 * depth_m)))
 
+    def zero_disparity_vergence_deg(self, depth_m: float, right_ray_yaw_rad: float) -> float:
+        """The vergence at which the left eye's centre ray and a right-eye ray meet on the plane.
+
+        The right ray points ``right_ray_yaw_rad`` outward (away from the nose) of the right
+        eye's optical axis; the two rays meet on the fronto-parallel plane at ``depth_m``
+        when tan(alpha/2) + tan(alpha/2 - yaw) = b/d. With yaw = 0 this is alpha*.
+        """
+        k = self.baseline_m / depth_m
+        if right_ray_yaw_rad == 0.0:
+            return math.degrees(2.0 * math.atan(k / 2.0))
+        # T = tan(alpha/2), q = tan(-yaw): q T^2 - (2 + k q) T + (k - q) = 0; the root near
+        # (k - q) / 2, rationalised so that it also holds as q -> 0
+        q = math.tan(-right_ray_yaw_rad)
+        b = 2.0 + k * q
+        half_tan = 2.0 * (k - q) / (b + math.sqrt(b * b - 4.0 * q * (k - q)))
+        return math.degrees(2.0 * math.atan(half_tan))
+
     def disparity_to_vergence_deg(self, disparity_px: float) -> float:
         """The vergence change 2 atan(d / 2f) that cancels a horizontal disparity of d px."""
         return math.degrees(2.0 * math.atan(disparity_px / (2.0 * self.focal_px)))

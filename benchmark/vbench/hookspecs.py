@@ -55,7 +55,7 @@ def vbench_register_texture_sets(register: Register) -> None:
 def vbench_register_executors(register: Register) -> None:
     """Register job executors: ``factory(options) -> vbench.api.Executor``.
 
-    ``options`` is a :class:`vbench.api.ExecutorOptions` (``--jobs`` and ``--executor-opt``).
+    ``options`` is a :class:`vbench.api.ExecutorOptions` (``--jobs``).
     """
 
 

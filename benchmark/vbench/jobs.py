@@ -14,6 +14,7 @@ import tempfile
 import time
 import traceback
 from dataclasses import dataclass, field
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +54,7 @@ class JobResult:
     artifacts: dict[str, bytes] = field(default_factory=dict)
     versions: dict[str, str] = field(default_factory=dict)
     duration_s: float = 0.0
+    timing: dict[str, float] = field(default_factory=dict)
 
 
 def _build(registry: Registry, kind: str, config: dict[str, Any], *args: Any) -> Any:
@@ -92,7 +94,8 @@ def run_job(job: Job, reporter: JobReporter | None = None,
                           progress=progress("train"))
         train_seconds = time.perf_counter() - train_started
         metrics = _train_metrics(train, train_config)
-        metrics["train_iterations_per_s"] = train_config.iterations / max(train_seconds, 1e-9)
+        timing = {"train_s": train_seconds,
+                  "train_iterations_per_s": train_config.iterations / max(train_seconds, 1e-9)}
         series = _series("train", train)
         if test_config.enabled:
             test_set = load_texture_set(registry, config["textures"]["test"])
@@ -108,12 +111,14 @@ def run_job(job: Job, reporter: JobReporter | None = None,
     finally:
         backend.close()
     return JobResult(metrics, series, artifacts, versions(registry),
-                     time.perf_counter() - started)
+                     time.perf_counter() - started, timing)
 
 
 def _train_metrics(record: PhaseRecord, config: TrainConfig) -> dict[str, float]:
-    metrics = training_metrics(record.errors, config.stimulus_period, config.ame_window)
-    raw = training_metrics(record.raw_errors, config.stimulus_period, config.ame_window)
+    metrics = training_metrics(record.errors, config.stimulus_period, config.ame_window,
+                               config.tail_stimuli)
+    raw = training_metrics(record.raw_errors, config.stimulus_period, config.ame_window,
+                           config.tail_stimuli)
     metrics["ame_final_raw"] = raw["ame_final"]
     return metrics
 
@@ -133,23 +138,30 @@ def _artifacts(controller: Controller) -> dict[str, bytes]:
                 if path.is_file()}
 
 
-def versions(registry: Registry) -> dict[str, str]:
-    import numba
+#: Distributions whose versions a run records besides the plugins' (the textures' source
+#: among them).
+RECORDED_DISTRIBUTIONS = ("numpy", "numba", "pydantic", "pillow", "mvtb-data")
 
-    found = {"python": platform.python_version(), "numpy": np.__version__,
-             "numba": numba.__version__}
+
+def versions(registry: Registry) -> dict[str, str]:
+    """Python, key libraries and every loaded plugin, with their versions."""
+    found = {"python": platform.python_version()}
+    for name in RECORDED_DISTRIBUTIONS:
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            found[name] = "not installed"
     found.update(registry.plugin_versions())
     return found
 
 
-def execute(job: Job, reporter: JobReporter | None = None) -> JobOutcome:
+def execute(job: Job, reporter: JobReporter | None = None,
+            registry: Registry | None = None) -> JobOutcome:
     """Run a job with one BLAS thread; turn any failure into an outcome, never raise."""
     try:
         with threadpool_limits(limits=1):
-            result = run_job(job, reporter)
+            result = run_job(job, reporter, registry)
         return JobOutcome(job.key, result=result)
-    except KeyboardInterrupt:
-        raise
-    except BaseException as exc:  # a crashing plugin fails its job, not the sweep
+    except (Exception, SystemExit) as exc:  # a crashing plugin fails its job, not the sweep
         return JobOutcome(job.key, error=f"{type(exc).__name__}: {exc}",
                           traceback=traceback.format_exc())

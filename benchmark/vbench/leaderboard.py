@@ -15,12 +15,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vbench.metrics import ame_curve, stimulus_errors
+from vbench.metrics import training_curve
 from vbench.results import ResultStore, RunRow
+from vbench.scenario import job_key
 
 #: Training iterations at which the AME curve is reported (if the run is that long).
 CHECKPOINTS = (10_000, 50_000)
-COLUMNS = ("ame_final", "tail_mean", "tail_median", "test_median", "test_q1", "test_q3")
+COLUMNS = ("ame_final", "tail_mean", "tail_median", "test_median", "test_q1", "test_q3",
+           "ame_final_raw", "test_median_raw")
 BOOTSTRAP_SAMPLES = 4000
 
 
@@ -73,9 +75,8 @@ class Row:
 def checkpoint_values(store: ResultStore, run: RunRow) -> dict[str, float]:
     """The AME curve of a run at the checkpoints its length reaches."""
     protocol = run.config["protocol"]["train"]
-    period, window = protocol["stimulus_period"], protocol["ame_window"]
-    curve = ame_curve(stimulus_errors(store.series(run.id, "train/error"), period),
-                      max(1, window // period))
+    period = protocol["stimulus_period"]
+    curve = training_curve(store.series(run.id, "train/error"), period, protocol["ame_window"])
     values = {}
     for iteration in CHECKPOINTS:
         if iteration <= protocol["iterations"]:
@@ -83,15 +84,37 @@ def checkpoint_values(store: ResultStore, run: RunRow) -> dict[str, float]:
     return values
 
 
+def variant(run: RunRow) -> str:
+    """A hash of a run's config but for its seed: runs pool only if it matches."""
+    return job_key({key: value for key, value in run.config.items() if key != "seed"})[:8]
+
+
+def group_runs(runs: Iterable[RunRow]) -> list[tuple[str, str, str, list[RunRow]]]:
+    """(scenario, condition label, controller, runs): the seeds of one configuration each.
+
+    Runs of one condition and controller that differ otherwise (e.g. by ``--set``) are
+    kept apart, their condition labelled ``condition [variant]``.
+    """
+    groups: dict[tuple[str, str, str, str], list[RunRow]] = {}
+    for run in runs:
+        groups.setdefault((run.scenario, run.condition, run.controller, variant(run)),
+                          []).append(run)
+    labels = [key[:3] for key in groups]
+    out = []
+    for (scenario, condition, controller, config), members in groups.items():
+        if labels.count((scenario, condition, controller)) > 1:
+            condition = f"{condition} [{config}]"
+        out.append((scenario, condition, controller, members))
+    return out
+
+
 def build_rows(store: ResultStore, scenarios: Iterable[str] | None = None) -> list[Row]:
     """Aggregate the finished runs of the given scenarios (all if None)."""
     wanted = set(scenarios) if scenarios else None
-    groups: dict[tuple[str, str, str], list[RunRow]] = {}
-    for run in store.runs(status="finished"):
-        if wanted is None or run.scenario in wanted:
-            groups.setdefault((run.scenario, run.condition, run.controller), []).append(run)
     rows = []
-    for (scenario, condition, controller), runs in groups.items():
+    for scenario, condition, controller, runs in group_runs(
+            run for run in store.runs(status="finished")
+            if wanted is None or run.scenario in wanted):
         row = Row(scenario, condition, controller, runs[0].backend,
                   sorted(r.seed_index for r in runs))
         per_run = [dict(r.metrics, **checkpoint_values(store, r)) for r in runs]
@@ -121,7 +144,9 @@ def markdown(rows: Sequence[Row], title: str) -> str:
              "|---|---|---|" + "---|" * len(columns)]
     for row in rows:
         cells = " | ".join(row.cells[c].format() for c in columns)
-        lines.append(f"| {row.condition} | {row.controller} | {len(row.seeds)} | {cells} |")
+        pooled = min((row.cells[c].count for c in columns), default=len(row.seeds))
+        seeds = str(len(row.seeds)) if pooled == len(row.seeds) else f"{pooled} of {len(row.seeds)}"
+        lines.append(f"| {row.condition} | {row.controller} | {seeds} | {cells} |")
     revisions = sorted({r for row in rows for r in row.revisions})
     lines += ["", f"Backends: {', '.join(sorted({row.backend for row in rows}))}. "
               f"Git revisions: {', '.join(revisions)}.", ""]

@@ -52,11 +52,16 @@ def box_stats(values: np.ndarray) -> dict[str, float]:
             "mean": float(data.mean())}
 
 
+def training_curve(errors: np.ndarray, period: int, window_iterations: int) -> np.ndarray:
+    """The AME curve of a training run: one value per stimulus (its 9th iteration)."""
+    return ame_curve(stimulus_errors(errors, period), max(1, window_iterations // period))
+
+
 def training_metrics(errors: np.ndarray, period: int, window_iterations: int,
                      tail_stimuli: int = 1000) -> dict[str, float]:
     """End-of-training AME, and the mean and median error over the last stimuli."""
     per_stimulus = stimulus_errors(errors, period)
-    curve = ame_curve(per_stimulus, max(1, window_iterations // period))
+    curve = training_curve(errors, period, window_iterations)
     tail = per_stimulus[-tail_stimuli:]
     return {"ame_final": float(curve[-1]), "tail_mean": float(tail.mean()),
             "tail_median": float(np.median(tail))}
@@ -68,10 +73,3 @@ def evaluation_metrics(errors: np.ndarray, period: int) -> dict[str, float]:
              box_stats(stimulus_errors(errors, period)).items()}
     stats["test_median_all"] = float(np.median(np.abs(errors)))
     return stats
-
-
-def ame_at(errors: np.ndarray, period: int, window_iterations: int,
-           iterations: list[int]) -> list[float]:
-    """The AME curve at the given training iterations (the stimulus ending there)."""
-    curve = ame_curve(stimulus_errors(errors, period), max(1, window_iterations // period))
-    return [float(curve[min(len(curve), max(1, it // period)) - 1]) for it in iterations]

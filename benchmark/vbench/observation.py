@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -78,7 +79,7 @@ class Eyes:
         return StereoFrame(left, np.asarray(right, dtype=np.float32))
 
     def full_frame(self) -> StereoFrame:
-        """Both whole images, the right one perturbed (for figures, not for the hot loop)."""
+        """Both whole images, the right one perturbed (for figures and checks, not the loop)."""
         sensor = self.backend.camera.sensor
         saved, self.window, saved_plans = self.window, sensor, self._plans
         self._plans = {}
@@ -90,12 +91,17 @@ class Eyes:
     def target_vergence_deg(self) -> tuple[float, float]:
         """(compensated, nominal) target vergence for the current stimulus.
 
-        The nominal target alpha* fixates the stimulus centre; the compensated one is
-        where the active perturbations move the zero-disparity vergence (pan).
+        The nominal target alpha* fixates the stimulus centre. The compensated one nulls
+        the disparity at the fixation point as the right eye sees it through the active
+        perturbations: the centre pixel is followed back through the chain, and the
+        horizontal angle of the ray it shows sets where the eyes must meet.
         """
+        camera = self.backend.camera
         nominal = self.backend.target_vergence_deg()
-        target = nominal
-        for perturbation in self.active:
-            target = perturbation.zero_disparity_vergence_deg(
-                target, self.backend.depth_m, self.backend.camera)
-        return target, nominal
+        x, y = camera.cx, camera.cy
+        for perturbation in reversed(self.active):
+            x, y = perturbation.source_point(x, y)
+        yaw = math.atan((x - camera.cx) / camera.focal_px)
+        if yaw == 0.0:
+            return nominal, nominal
+        return camera.zero_disparity_vergence_deg(self.backend.depth_m, yaw), nominal

@@ -8,12 +8,13 @@ the raw error against alpha* is kept beside it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from vbench.api import Backend, Controller, TextureSet
+from vbench.api import Backend, ComponentError, Controller, TextureSet
 from vbench.observation import Eyes
 from vbench.schema import PhaseConfig
 
@@ -86,8 +87,11 @@ def run_phase(backend: Backend, eyes: Eyes, controller: Controller, textures: Te
         vergence = backend.vergence_deg
         errors[iteration] = vergence - target
         raw_errors[iteration] = vergence - nominal
-        change = controller.act(frame, new_stimulus)
-        backend.set_vergence(vergence + float(change))
+        change = float(controller.act(frame, new_stimulus))
+        if not math.isfinite(change):
+            raise ComponentError(f"the controller returned a vergence change of {change} at "
+                                 f"iteration {iteration}")
+        backend.set_vergence(vergence + change)
         info = controller.diagnostics()
         if info:
             _record(diagnostics, info, iteration, total)

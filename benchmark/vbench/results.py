@@ -1,9 +1,11 @@
 """The results store: one embedded SQLite file.
 
 A run row holds the job's identity (its key: a hash of the resolved config), the
-full config, the versions of every plugin, the git revision, status, metrics and
-timing; series (zlib-compressed arrays) and artifacts (files) hang off it. Every
-write commits at once, so a crash loses no finished run.
+full config, the versions of every plugin, the git revision, status (finished or
+failed), metrics and timing; series (zlib-compressed arrays) and artifacts (files)
+hang off it. Every write commits at once, so a crash loses no finished run. A job
+has a row once it has ended; two runs of one scenario on one database at the same time
+both run its unfinished jobs (the later result replaces the earlier).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import numpy as np
 from vbench.errors import VbenchError
 from vbench.scenario import Job
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS runs (
@@ -37,15 +39,15 @@ CREATE TABLE IF NOT EXISTS runs (
     backend TEXT NOT NULL,
     seed_index INTEGER NOT NULL,
     root_seed INTEGER NOT NULL,
-    status TEXT NOT NULL CHECK (status IN ('running', 'finished', 'failed')),
+    status TEXT NOT NULL CHECK (status IN ('finished', 'failed')),
     config_json TEXT NOT NULL,
     metrics_json TEXT,
     versions_json TEXT,
+    timing_json TEXT,
     git_revision TEXT,
     error TEXT,
     traceback TEXT,
     host TEXT,
-    started_at TEXT,
     finished_at TEXT,
     duration_s REAL
 );
@@ -82,6 +84,7 @@ class RunRow:
     metrics: dict[str, float]
     config: dict[str, Any]
     versions: dict[str, str]
+    timing: dict[str, float]
     git_revision: str | None
     error: str | None
     duration_s: float | None
@@ -153,22 +156,16 @@ class ResultStore:
                                      (job.key,)).fetchone()
         return int(run_id)
 
-    def record_started(self, job: Job, scenario_file: str, git_revision: str | None) -> None:
-        with self._db:
-            run_id = self._upsert(job, scenario_file, status="running", started_at=_now(),
-                                  git_revision=git_revision, error=None, traceback=None,
-                                  metrics_json=None, finished_at=None, duration_s=None)
-            self._db.execute("DELETE FROM series WHERE run_id = ?", (run_id,))
-            self._db.execute("DELETE FROM artifacts WHERE run_id = ?", (run_id,))
-
     def record_finished(self, job: Job, scenario_file: str, git_revision: str | None,
                         metrics: dict[str, float], series: dict[str, np.ndarray],
                         artifacts: dict[str, bytes], versions: dict[str, str],
-                        duration_s: float) -> int:
+                        duration_s: float, timing: dict[str, float] | None = None) -> int:
+        """Store a finished run with its series and files, in one transaction."""
         with self._db:
             run_id = self._upsert(
                 job, scenario_file, status="finished", metrics_json=json.dumps(metrics),
-                versions_json=json.dumps(versions, sort_keys=True), git_revision=git_revision,
+                versions_json=json.dumps(versions, sort_keys=True),
+                timing_json=json.dumps(timing or {}), git_revision=git_revision,
                 error=None, traceback=None, finished_at=_now(), duration_s=duration_s)
             self._db.execute("DELETE FROM series WHERE run_id = ?", (run_id,))
             self._db.execute("DELETE FROM artifacts WHERE run_id = ?", (run_id,))
@@ -183,16 +180,20 @@ class ResultStore:
 
     def record_failed(self, job: Job, scenario_file: str, git_revision: str | None,
                       error: str, traceback: str | None) -> None:
+        """Store a failed run (a rerun retries it); drops what a previous attempt left."""
         with self._db:
-            self._upsert(job, scenario_file, status="failed", error=error, traceback=traceback,
-                         git_revision=git_revision, finished_at=_now())
+            run_id = self._upsert(job, scenario_file, status="failed", error=error,
+                                  traceback=traceback, git_revision=git_revision,
+                                  metrics_json=None, finished_at=_now(), duration_s=None)
+            self._db.execute("DELETE FROM series WHERE run_id = ?", (run_id,))
+            self._db.execute("DELETE FROM artifacts WHERE run_id = ?", (run_id,))
 
     # --- reading ---------------------------------------------------------------------
 
     def runs(self, scenario: str | None = None, status: str | None = None) -> list[RunRow]:
         query = ("SELECT id, job_key, scenario, condition_id, controller, backend, seed_index, "
-                 "status, metrics_json, config_json, versions_json, git_revision, error, "
-                 "duration_s, finished_at FROM runs")
+                 "status, metrics_json, config_json, versions_json, timing_json, git_revision, "
+                 "error, duration_s, finished_at FROM runs")
         clauses, args = [], []
         if scenario is not None:
             clauses.append("scenario = ?")
@@ -205,7 +206,8 @@ class ResultStore:
         query += " ORDER BY scenario, condition_id, controller, seed_index, id"
         return [RunRow(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7],
                        json.loads(row[8] or "{}"), json.loads(row[9]),
-                       json.loads(row[10] or "{}"), row[11], row[12], row[13], row[14])
+                       json.loads(row[10] or "{}"), json.loads(row[11] or "{}"), row[12],
+                       row[13], row[14], row[15])
                 for row in self._db.execute(query, args)]
 
     def series_names(self, run_id: int) -> list[str]:

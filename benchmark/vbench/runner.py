@@ -6,7 +6,12 @@ interrupted scenario resumes it. Each outcome is stored the moment it arrives.
 
 from __future__ import annotations
 
+import contextlib
+import functools
+import signal
 import subprocess
+import threading
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -76,6 +81,7 @@ class _ProgressView:
         self.overall = self.progress.add_task("jobs", total=total)
         self.tasks: dict[str, TaskID] = {}
         self.titles: dict[str, str] = {}
+        self.finished: set[str] = set()
 
     def __enter__(self) -> _ProgressView:
         self.progress.__enter__()
@@ -85,6 +91,8 @@ class _ProgressView:
         self.progress.__exit__(None, None, None)
 
     def update(self, key: str, phase: str, done: int, total: int) -> None:
+        if key in self.finished:
+            return  # a late message from a job already done
         description = f"  {self.titles.get(key, key)}: {phase}"
         task = self.tasks.get(key)
         if task is None:
@@ -92,16 +100,42 @@ class _ProgressView:
         self.progress.update(task, description=description, completed=done, total=total)
 
     def finish(self, key: str) -> None:
+        self.finished.add(key)
         task = self.tasks.pop(key, None)
         if task is not None:
             self.progress.remove_task(task)
         self.progress.advance(self.overall)
 
 
+@contextlib.contextmanager
+def deferred_interrupts() -> Iterator[None]:
+    """Hold Ctrl-C (and SIGTERM) back while a finished result is being stored."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received: list[int] = []
+
+    def hold(signum: int, frame: object) -> None:
+        received.append(signum)
+
+    previous = {sig: signal.signal(sig, hold) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if received:
+            raise KeyboardInterrupt
+
+
 def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
                  executor: str = "serial", workers: int = 1, console: Console | None = None,
                  show_progress: bool = True) -> RunSummary:
-    """Run every unfinished job of ``scenario``; store each outcome as it arrives."""
+    """Run every unfinished job of ``scenario``; store each outcome as it arrives.
+
+    Components are built from ``registry`` by an in-process executor, and from the
+    installed entry points in the workers of any other.
+    """
     console = console or Console(stderr=True, soft_wrap=True)
     jobs = scenario.jobs()
     finished = store.finished_keys()
@@ -114,10 +148,9 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
         return summary
     spec = registry.get("executor", executor)
     runner = spec.factory(ExecutorOptions(workers=workers))
+    run_job = functools.partial(execute, registry=registry) if runner.in_process else execute
     revision = git_revision()
     by_key = {job.key: job for job in todo}
-    for job in todo:
-        store.record_started(job, scenario.path, revision)
 
     with _ProgressView(console, len(todo), show_progress and console.is_terminal) as view:
         view.titles = {job.key: job.title for job in todo}
@@ -125,30 +158,36 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
         def on_outcome(outcome: JobOutcome) -> None:
             job = by_key[outcome.key]
             view.finish(job.key)
-            if outcome.error is None and isinstance(outcome.result, JobResult):
-                _store_result(store, scenario, job, outcome.result, revision)
-                summary.finished += 1
-                console.print(f"[green]done[/] {job.title}: "
-                              f"{_headline(outcome.result)} ({outcome.result.duration_s:.1f} s)")
-            else:
-                store.record_failed(job, scenario.path, revision, outcome.error or "failed",
-                                    outcome.traceback)
-                summary.failed += 1
-                console.print(f"[red]failed[/] {job.title}: {outcome.error}")
+            with deferred_interrupts():
+                if outcome.error is None and isinstance(outcome.result, JobResult):
+                    _store_result(store, scenario, job, outcome.result, revision, console)
+                    summary.finished += 1
+                    console.print(f"[green]done[/] {job.title}: {_headline(outcome.result)} "
+                                  f"({outcome.result.duration_s:.1f} s)")
+                else:
+                    store.record_failed(job, scenario.path, revision,
+                                        outcome.error or "failed", outcome.traceback)
+                    summary.failed += 1
+                    console.print(f"[red]failed[/] {job.title}: {outcome.error}")
 
-        runner.run(todo, execute, on_outcome, view.update)
+        runner.run(todo, run_job, on_outcome, view.update)
     return summary
 
 
 def _store_result(store: ResultStore, scenario: Scenario, job: Job, result: JobResult,
-                  revision: str | None) -> None:
-    store.record_finished(job, scenario.path, revision, result.metrics, result.series,
-                          result.artifacts, result.versions, result.duration_s)
+                  revision: str | None, console: Console) -> None:
+    """Write the run's files beside the database, then the run itself (its files too)."""
     if result.artifacts:
         directory = artifact_directory(store, job)
-        directory.mkdir(parents=True, exist_ok=True)
-        for name, data in result.artifacts.items():
-            (directory / name).write_bytes(data)
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+            for name, data in result.artifacts.items():
+                (directory / name).write_bytes(data)
+        except OSError as exc:
+            console.print(f"[yellow]warning[/] {job.title}: could not write its files to "
+                          f"{directory} ({exc}); they are in the database")
+    store.record_finished(job, scenario.path, revision, result.metrics, result.series,
+                          result.artifacts, result.versions, result.duration_s, result.timing)
 
 
 def _headline(result: JobResult) -> str:

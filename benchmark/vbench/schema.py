@@ -82,6 +82,8 @@ class TrainConfig(PhaseConfig):
     iterations: int = Field(100_000, ge=1, le=100_000_000)
     texture_period: int = Field(10, ge=1)
     ame_window: int = Field(500, ge=1, description="AME window in iterations (N of eq. 8)")
+    tail_stimuli: int = Field(1000, ge=1, description="the last stimuli that tail_mean and "
+                                                      "tail_median summarise")
 
     @model_validator(mode="after")
     def _check_window(self) -> TrainConfig:

@@ -25,7 +25,7 @@ import numpy as np
 @dataclass(frozen=True)
 class Rates:
     average_reward: float = 0.01
-    discount: float = 0.3
+    xi: float = 0.3
     critic: float = 0.4
     natural: float = 0.4
     actor: float = 0.4
@@ -115,7 +115,7 @@ class NaturalActorCritic:
         r = self.rates
         self.average_reward, delta = natural_step(
             self.theta, self.critic, self.advantage, state, previous, action, probabilities,
-            reward, self.average_reward, r.average_reward, r.discount, r.critic, r.natural,
+            reward, self.average_reward, r.average_reward, r.xi, r.critic, r.natural,
             r.actor, r.weight_decay, r.inverse_temperature)
         return float(delta)
 

@@ -62,7 +62,10 @@ class SparseCoder:
         return self._residual
 
     def learn(self, rate: float) -> None:
-        """Phi += rate E A^T / patches on the atoms just used; renormalise; follow with G."""
+        """Phi += rate E A^T / patches on the atoms just used; renormalise; follow with G.
+
+        (Phi is dims x atoms in the paper's notation; it is stored atoms x dims here.)
+        """
         step = rate / self._atoms.shape[0]
         if learn_atoms(self.dictionary, self._residual, self._atoms, self._merged, step,
                        self._inverse_norms) == 0:

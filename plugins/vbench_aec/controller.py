@@ -46,14 +46,14 @@ class AEC(Controller):
                               for scale in self.scales)
         self.learner = NaturalActorCritic(
             2 * params.bases, self.actions.size,
-            Rates(params.average_reward_rate, params.discount, params.critic_rate,
+            Rates(params.average_reward_rate, params.xi, params.critic_rate,
                   params.natural_rate, params.actor_rate, params.weight_decay,
                   params.inverse_temperature),
             self.rng, params.actor_init, params.critic_init)
         self.training = True
         self._diagnostics: dict[str, float] = {}
         if params.init_state:
-            self.load_state(Path(params.init_state.format(seed=context.seed_index)))
+            self.load_state(Path(params.init_state.replace("{seed}", str(context.seed_index))))
 
     @classmethod
     def from_params(cls, params: AECParams, context: ControllerContext) -> AEC:
@@ -126,9 +126,9 @@ class AEC(Controller):
             raise ComponentError(f"aec: cannot read state file {path}: {exc}") from None
         if int(arrays.get("version", -1)) != STATE_VERSION:
             raise ComponentError(f"aec: {path} is not an AEC state of version {STATE_VERSION}")
-        if not np.array_equal(arrays["actions_deg"], self.actions):
-            raise ComponentError(f"aec: {path} was learned with other actions")
         try:
+            if not np.array_equal(arrays["actions_deg"], self.actions):
+                raise ValueError("it was learned with other actions")
             for scale, coder in zip(self.scales, self.coders, strict=True):
                 coder.load(arrays[f"{scale.name}_dictionary"], arrays[f"{scale.name}_gram"],
                            int(arrays[f"{scale.name}_updates"]))

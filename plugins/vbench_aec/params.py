@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from pydantic import Field, model_validator
 
 from vbench.api import Params
@@ -14,10 +16,11 @@ class AECParams(Params):
     bases: int = Field(288, ge=1, le=4096, description="basis functions per scale")
     pursuit_steps: int = Field(10, ge=1, le=64,
                                description="matching pursuit steps (non-zero coefficients)")
-    basis_rate: float = Field(0.5, ge=0.0, le=10.0,
+    basis_rate: float = Field(0.25, ge=0.0, le=10.0,
                               description="eta of Phi += eta E A^T / patches; the paper gives "
                                           "none (0.01 in the original code, 0.1-0.5 later); "
-                                          "0.5 failed least in our control runs")
+                                          "0.25 did best over 5 control seeds of 0.1, 0.25 "
+                                          "and 0.5")
     freeze_bases: bool = Field(False, description="keep the bases fixed (the policy learns)")
     gram_refresh: int = Field(
         100, ge=1, le=100_000, description="recompute the Gram matrix exactly every this many "
@@ -37,8 +40,9 @@ class AECParams(Params):
     inverse_temperature: float = Field(1.0, gt=0.0, le=1000.0,
                                        description="beta of the softmax policy (eq. 7)")
     average_reward_rate: float = Field(0.01, ge=0.0, le=1.0, description="g of J update")
-    discount: float = Field(0.3, ge=0.0, le=1.0, description="xi in delta = r - J + xi v.x - "
-                                                             "v.x'")
+    xi: float = Field(0.3, ge=0.0, le=1.0,
+                      description="weight of the next state's value in delta = r - J + xi v.x "
+                                  "- v.x' (MODEL.md's xi; the reward is average-reward)")
     critic_rate: float = Field(0.4, ge=0.0, le=10.0, description="a_v")
     natural_rate: float = Field(0.4, ge=0.0, le=10.0, description="a_n (advantage weights w)")
     actor_rate: float = Field(0.4, ge=0.0, le=10.0, description="a_p")
@@ -53,6 +57,9 @@ class AECParams(Params):
 
     @model_validator(mode="after")
     def _check(self) -> AECParams:
+        if self.init_state and "{seed}" not in self.init_state \
+                and not Path(self.init_state).is_file():
+            raise ValueError(f"init_state: no state file at {self.init_state}")
         for name in ("coarse", "fine"):
             window, stride = getattr(self, f"{name}_window"), getattr(self, f"{name}_stride")
             reduced = -(-window // 2 ** self.coarse_levels) if name == "coarse" else window

@@ -69,10 +69,10 @@ class Scale:
 
     def extract(self, left: np.ndarray, right: np.ndarray, out: np.ndarray) -> np.ndarray:
         """The stereo patches of the central ``window`` of two square frames."""
-        start = (left.shape[0] - self.window) // 2
-        stop = start + self.window
-        left_window = left[start:stop, start:stop]
-        right_window = right[start:stop, start:stop]
+        rows = slice((left.shape[0] - self.window) // 2, (left.shape[0] + self.window) // 2)
+        cols = slice((left.shape[1] - self.window) // 2, (left.shape[1] + self.window) // 2)
+        left_window = left[rows, cols]
+        right_window = right[rows, cols]
         if self.levels:
             reduce = pyramid_matrix(self.window, self.levels)
             left_window = reduce @ left_window @ reduce.T

@@ -89,7 +89,8 @@ def summarise(patches: np.ndarray, dictionary: np.ndarray, atoms: np.ndarray,
 @numba.njit(cache=True, fastmath=True)
 def learn_atoms(dictionary: np.ndarray, residual: np.ndarray, atoms: np.ndarray,
                 merged: np.ndarray, rate: float, inverse_norms: np.ndarray) -> int:
-    """Phi += rate E^T A on the atoms used, then renormalise them.
+    """Phi += rate E A^T on the atoms used (each atom k moves by rate sum_p a_pk e_p),
+    then renormalise them.
 
     ``inverse_norms[k]`` receives 1 / ||phi_k + rate b_k|| for the touched atoms and 1
     elsewhere. Returns how many atoms were touched.

@@ -42,11 +42,9 @@ class PhaseCorrelation(Controller):
         cross = np.fft.rfft2(right) * np.conj(np.fft.rfft2(left))
         cross /= np.abs(cross) + self.params.regularisation
         surface = np.fft.fftshift(np.fft.irfft2(cross, s=left.shape))
-        row, col = np.unravel_index(int(np.argmax(surface)), surface.shape)
+        row, _ = np.unravel_index(int(np.argmax(surface)), surface.shape)
         centre = self.params.window // 2
         position, height = peak(surface[row])
-        if not 0 < col < surface.shape[1] - 1:
-            position = float(col)
         return position - centre, float(height)
 
     def act(self, frame: StereoFrame, new_stimulus: bool) -> float:

@@ -8,7 +8,9 @@ H^-1 p' by cubic convolution, 0 outside the sensor. Conventions (x right, y down
 - a positive pan turns the right camera outward (away from the nose): the content
   moves left by f tan(pan) px, and the eyes must converge about ``pan`` degrees
   more to null the disparity at the fixation point (so a pan of a few degrees keeps
-  the target inside the vergence range [0, 20] at every depth of the protocol);
+  the target inside the vergence range [0, 20] at every depth of the protocol; the
+  protocol finds the target from :meth:`CameraRotation.source_point`, exactly, for any
+  combination of angles);
 - a positive roll turns the content clockwise on screen about the centre.
 """
 
@@ -89,21 +91,7 @@ class CameraRotation(Perturbation):
                    box.x0, box.y0, self.inverse, 0.0)
         return out
 
-    def zero_disparity_vergence_deg(self, nominal_deg: float, depth_m: float,
-                                    camera: CameraModel) -> float:
-        """The pan turns the right eye's line of sight outward; vergence can take it up.
-
-        The centre pixel of the warped right image looks along the ray ``pan`` degrees
-        outward of the right eye's axis, so the two centre rays meet on the plane
-        Z = d when tan(alpha/2) + tan(alpha/2 - pan) = b/d: about alpha* + pan. Tilt
-        and roll leave the horizontal geometry of the centre ray, and alpha*, unchanged.
-        """
-        if self.pan_deg == 0.0:
-            return nominal_deg
-        q = math.tan(math.radians(-self.pan_deg))
-        k = camera.baseline_m / depth_m
-        # tan(a) + tan(a + r_y) = k with T = tan(a), q = tan(r_y), a = alpha/2:
-        # q T^2 - (2 + k q) T + (k - q) = 0; the root near (k - q)/2, rationalised
-        b = 2.0 + k * q
-        half_tan = 2.0 * (k - q) / (b + math.sqrt(b * b - 4.0 * q * (k - q)))
-        return math.degrees(2.0 * math.atan(half_tan))
+    def source_point(self, x: float, y: float) -> tuple[float, float]:
+        """Where output pixel (x, y) samples the input: H^-1 (x, y)."""
+        sx, sy = apply_homography(self.inverse, np.array([x]), np.array([y]))
+        return float(sx[0]), float(sy[0])

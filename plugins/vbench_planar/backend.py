@@ -5,8 +5,8 @@ The left eye sits at (-b/2, 0, 0) and turns toward +x by alpha/2 (camera-to-worl
 rotation R_y(+alpha/2)); the right eye is its mirror image. A texel (s, t) of the
 texture maps to the image by the plane-induced homography H = K R^T (M - C e3^T),
 where M maps texel coordinates onto the plane and C is the eye's centre. Rendering
-inverts H per pixel, so it is exact up to the texture sampling (trilinear, from a
-pyramid level chosen by depth, the same for both eyes).
+inverts H per pixel, so it is exact up to the texture sampling (bilinear, from the
+pyramid level nearest the minification at the stimulus' depth: the same for both eyes).
 """
 
 from __future__ import annotations
@@ -116,15 +116,18 @@ class PlanarBackend(Backend):
 
     def texel_to_image(self, eye: Eye) -> np.ndarray:
         """The homography from level-0 texel coordinates to the eye's pixel coordinates."""
-        n = self._texture_size()
-        side = self.params.plane_size_m
-        step = side / n
-        offset = side * (0.5 / n - 0.5)
+        step, offset = self._texel_geometry()
         plane = np.array([[step, 0.0, offset], [0.0, step, offset], [0.0, 0.0, self._depth]])
         rotation, centre = self.eye_pose(eye)
         plane[:, 2] -= centre
         homography: np.ndarray = self.camera.intrinsics @ rotation.T @ plane
         return homography
+
+    def _texel_geometry(self) -> tuple[float, float]:
+        """(metres per texel, plane coordinate of texel 0's centre): M's entries."""
+        n = self._texture_size()
+        side = self.params.plane_size_m
+        return side / n, side * (0.5 / n - 0.5)
 
     def _texture_size(self) -> int:
         if self._texture is None:
@@ -159,10 +162,7 @@ class PlanarBackend(Backend):
         cached = self._image_to_texel.get(eye)
         if cached is None:
             f, cx, cy = self.camera.focal_px, self.camera.cx, self.camera.cy
-            n = self._texture_size()
-            side = self.params.plane_size_m
-            step = side / n
-            offset = side * (0.5 / n - 0.5)
+            step, offset = self._texel_geometry()
             half = math.radians(self._vergence) / 2.0
             sign = 1.0 if eye == "left" else -1.0
             c, s = math.cos(half), sign * math.sin(half)  # R = R_y(+-half)

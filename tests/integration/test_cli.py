@@ -72,3 +72,19 @@ def test_plugins_json_describes_components_and_parameters(
     planar = next(p for p in described["plugins"] if p["name"] == "planar")
     (backend,) = planar["components"]
     assert backend["kind"] == "backend" and "focal_px" in backend["params"]["properties"]
+
+
+def test_leaderboard_tables_and_figures(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    db = str(tmp_path / "r.db")
+    assert main(["run", str(SCENARIOS / "smoke.toml"), "--db", db, "--set",
+                 "scenario.seeds=3"]) == 0
+    out = tmp_path / "board"
+    assert main(["leaderboard", "--db", db, "--out", str(out)]) == 0
+    table = (out / "README.md").read_text()
+    assert "| default | random | 3 |" in table and "[" in table
+    assert (out / "smoke.csv").read_text().startswith("scenario,condition,controller")
+    assert (out / "smoke_ame.png").stat().st_size > 1000
+    assert (out / "smoke_test.png").stat().st_size > 1000
+    assert "<table>" in (out / "index.html").read_text()
+    assert main(["leaderboard", "--db", db, "--scenario", "nope", "--out", str(out)]) == 2
+    assert "no finished runs of nope" in capsys.readouterr().err

@@ -36,7 +36,7 @@ def snapshot(db: Path) -> dict[tuple[str, int], tuple[dict[str, float], dict[str
     with ResultStore(db) as store:
         out = {}
         for run in store.runs():
-            metrics = {k: v for k, v in run.metrics.items() if not k.endswith("_per_s")}
+            metrics = run.metrics
             series = {name: store.series(run.id, name).tobytes()
                       for name in store.series_names(run.id)}
             out[(run.condition, run.seed_index)] = (metrics, series)

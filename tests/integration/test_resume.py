@@ -139,3 +139,41 @@ def test_a_crashing_job_fails_alone_and_is_retried_on_rerun(
     assert "2 already finished" in capsys.readouterr().err
     after = finished(db)
     assert len(after) == 3 and {k: after[k] for k in before} == before
+
+
+class Wild(Controller):
+    """Returns NaN on its fifth step."""
+
+    def __init__(self, params: NoParams, context: ControllerContext) -> None:
+        self.steps = 0
+
+    def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
+        self.steps += 1
+        return float("nan") if self.steps == 5 else 0.5
+
+
+class WildPlugin:
+    __name__ = "wild"
+
+    @staticmethod
+    @hookimpl
+    def vbench_register_controllers(register):  # type: ignore[no-untyped-def]
+        register("wild", Wild)
+
+
+def test_the_api_runs_in_process_plugins_and_a_nan_action_fails_its_job(
+        tmp_path: Path) -> None:
+    from rich.console import Console
+
+    from vbench.runner import run_scenario
+    from vbench.scenario import load_scenario
+
+    registry = plugins.load_registry([WildPlugin()])
+    path = write_scenario(tmp_path, SLOW.format(iterations=200).replace("random", "wild")
+                          .replace("seeds = 6", "seeds = 1"))
+    with ResultStore(tmp_path / "r.db") as store:
+        summary = run_scenario(load_scenario(path, registry), store, registry,
+                               console=Console(quiet=True))
+        assert summary.failed == 1
+        (failed,) = store.runs(status="failed")
+    assert "ComponentError: the controller returned a vergence change of nan" in failed.error

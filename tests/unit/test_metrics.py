@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from vbench.metrics import (
-    ame_at,
     ame_curve,
     box_stats,
     evaluation_metrics,
     stimulus_errors,
+    training_curve,
     training_metrics,
     window_offsets,
 )
@@ -76,8 +76,8 @@ def test_training_metrics_report_the_final_ame_and_the_tail() -> None:
     assert metrics["ame_final"] == pytest.approx(direct_ame(np.abs(errors[9::10]), 50)[-1])
     assert metrics["tail_mean"] == pytest.approx(np.mean(np.abs(errors[9::10])[-1000:]))
     assert metrics["tail_median"] == pytest.approx(np.median(np.abs(errors[9::10])[-1000:]))
-    first, last = ame_at(errors, 10, 500, [10_000, 20_000])
-    assert last == pytest.approx(metrics["ame_final"]) and first > last
+    curve = training_curve(errors, 10, 500)
+    assert curve[-1] == pytest.approx(metrics["ame_final"]) and curve[999] > curve[-1]
 
 
 def test_box_stats_quartiles_and_tukey_whiskers() -> None:

@@ -105,10 +105,34 @@ def test_pan_is_compensated_by_vergence(backend: PlanarBackend, pan: float,
     assert shift == pytest.approx(-pan * F * math.tan(math.radians(1.0)), rel=0.1)
 
 
-def test_tilt_and_roll_leave_the_target_at_alpha_star() -> None:
-    for rotation in (CameraRotation(CAMERA, tilt_deg=6.0), CameraRotation(CAMERA, roll_deg=15)):
-        assert rotation.zero_disparity_vergence_deg(3.0, 1.3, CAMERA) == 3.0
-    assert GaussianBlur(4.0).zero_disparity_vergence_deg(3.0, 1.3, CAMERA) == 3.0
+def target_of(backend: PlanarBackend, *perturbations) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+    eyes = Eyes(backend, [ScheduledPerturbation("p", p) for p in perturbations], (128, 128))
+    return eyes.target_vergence_deg()
+
+
+def test_tilt_roll_and_blur_alone_leave_the_target_at_alpha_star(
+        backend: PlanarBackend) -> None:
+    for insult in (CameraRotation(CAMERA, tilt_deg=6.0), CameraRotation(CAMERA, roll_deg=15),
+                   GaussianBlur(4.0)):
+        target, nominal = target_of(backend, insult)
+        assert target == pytest.approx(nominal, abs=1e-9)
+    assert GaussianBlur(4.0).source_point(10.0, 20.0) == (10.0, 20.0)
+
+
+def test_chained_and_combined_rotations_move_the_target_as_the_centre_ray(
+        backend: PlanarBackend) -> None:
+    """Two pans of 2 deg act as one of 4; a tilt with a roll moves the centre sideways."""
+    twice, nominal = target_of(backend, CameraRotation(CAMERA, pan_deg=2.0),
+                               CameraRotation(CAMERA, pan_deg=2.0))
+    once, _ = target_of(backend, CameraRotation(CAMERA, pan_deg=4.0))
+    assert twice == pytest.approx(once, abs=0.01) and once - nominal == pytest.approx(4, abs=0.02)
+    combined = CameraRotation(CAMERA, tilt_deg=6.0, roll_deg=15.0)
+    target, nominal = target_of(backend, combined)
+    x, _ = combined.source_point(CAMERA.cx, CAMERA.cy)
+    assert abs(x - CAMERA.cx) > 5.0  # the warped centre shows a point off to the side
+    yaw = math.atan((x - CAMERA.cx) / F)
+    assert target == pytest.approx(CAMERA.zero_disparity_vergence_deg(backend.depth_m, yaw))
+    assert abs(target - nominal) > 1.0
 
 
 @pytest.mark.parametrize("sigma", [1.0, 4.0, 16.0])

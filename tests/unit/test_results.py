@@ -23,16 +23,17 @@ def test_a_finished_run_round_trips(tmp_path: Path) -> None:
     db = tmp_path / "sub" / "r.db"
     series = {"train/error": np.linspace(-3, 3, 1000).astype(np.float32)}
     with ResultStore(db) as store:
-        store.record_started(make_job(), "s.toml", "abc")
         assert store.finished_keys() == set()
         store.record_finished(make_job(), "s.toml", "abc", {"ame_final": 0.5}, series,
-                              {"state": b"\x00\x01"}, {"vbench": "0.1"}, 1.5)
+                              {"state": b"\x00\x01"}, {"vbench": "0.1"}, 1.5,
+                              {"train_s": 1.2})
     with ResultStore(db) as store:
         assert store.finished_keys() == {"k1"}
         (run,) = store.runs()
         assert (run.scenario, run.condition, run.controller, run.backend, run.seed_index,
                 run.status) == ("demo", "default", "random", "planar", 0, "finished")
         assert run.metrics == {"ame_final": 0.5} and run.git_revision == "abc"
+        assert run.timing == {"train_s": 1.2}
         assert run.config["seed"] == {"root": 7, "index": 0}
         np.testing.assert_array_equal(store.series(run.id, "train/error"),
                                       series["train/error"])
@@ -68,10 +69,20 @@ def test_a_file_that_is_not_a_database_is_a_clear_error(tmp_path: Path) -> None:
         ResultStore(path)
 
 
-def test_a_newer_schema_is_refused(tmp_path: Path) -> None:
+def test_another_schema_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "r.db"
     ResultStore(path).close()
     with sqlite3.connect(path) as db:
         db.execute("UPDATE meta SET value = '99' WHERE key = 'schema'")
     with pytest.raises(VbenchError, match="schema 99"):
         ResultStore(path)
+
+
+def test_a_failed_attempt_drops_what_an_earlier_one_left(tmp_path: Path) -> None:
+    with ResultStore(tmp_path / "r.db") as store:
+        run_id = store.record_finished(make_job(), "s", None, {"m": 1.0},
+                                       {"x": np.zeros(3, np.float32)}, {"a": b"1"}, {}, 0.1)
+        store.record_failed(make_job(), "s", None, "boom", None)
+        (run,) = store.runs()
+        assert run.status == "failed" and run.metrics == {}
+        assert store.series_names(run_id) == [] and list(store.artifact_names(run_id)) == []

@@ -25,7 +25,15 @@ def leaderboard(db: str, scenarios: tuple[str, ...], out: str, figures: bool) ->
     if not Path(db).exists():
         raise VbenchError(f"{db}: no results database (run a scenario first, or pass --db)")
     folder = Path(out)
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        _write(db, scenarios, folder, figures)
+    except OSError as exc:
+        raise VbenchError(f"{folder}: cannot write the leaderboard ({exc})") from None
+    return 0
+
+
+def _write(db: str, scenarios: tuple[str, ...], folder: Path, figures: bool) -> None:
     with ResultStore(db) as store:
         rows = build_rows(store, scenarios or None)
         if not rows:
@@ -49,4 +57,3 @@ def leaderboard(db: str, scenarios: tuple[str, ...], out: str, figures: bool) ->
             "<style>td,th{padding:2px 8px;border-bottom:1px solid #ddd}</style>\n"
             + "".join(pages), encoding="utf-8")
     click.echo(f"wrote {len(rows)} row(s) of {len(names)} scenario(s) to {folder}/")
-    return 0

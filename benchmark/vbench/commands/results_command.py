@@ -14,10 +14,11 @@ from rich.table import Table
 
 from vbench.commands.options import db_option
 from vbench.errors import VbenchError
+from vbench.leaderboard import COLUMNS as METRIC_COLUMNS
 from vbench.results import ResultStore, RunRow
 
 COLUMNS = ("id", "scenario", "condition", "controller", "backend", "seed", "status")
-METRICS = ("ame_final", "tail_mean", "tail_median", "test_median", "test_q1", "test_q3")
+METRICS = METRIC_COLUMNS[:6]
 
 
 def row_dict(run: RunRow, metric_names: tuple[str, ...] = METRICS) -> dict[str, Any]:
@@ -34,7 +35,7 @@ def row_dict(run: RunRow, metric_names: tuple[str, ...] = METRICS) -> dict[str, 
 @click.option("--format", "output", type=click.Choice(["table", "json", "csv"]),
               default="table", show_default=True)
 @click.option("--scenario", default=None, help="Only this scenario.")
-@click.option("--status", type=click.Choice(["finished", "failed", "running"]), default=None)
+@click.option("--status", type=click.Choice(["finished", "failed"]), default=None)
 def results(db: str, output: str, scenario: str | None, status: str | None) -> int:
     """Print one row per stored run (metrics such as ame_final and test_median)."""
     if not Path(db).exists():

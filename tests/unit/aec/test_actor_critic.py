@@ -7,7 +7,7 @@ import pytest
 
 from vbench_aec.actor_critic import NaturalActorCritic, Rates
 
-RATES = Rates(average_reward=0.1, discount=0.3, critic=0.4, natural=0.2, actor=0.5,
+RATES = Rates(average_reward=0.1, xi=0.3, critic=0.4, natural=0.2, actor=0.5,
               weight_decay=0.01, inverse_temperature=2.0)
 
 

@@ -40,7 +40,7 @@ def test_defaults_are_the_papers() -> None:
     assert (params.bases, params.pursuit_steps, params.patch_size) == (288, 10, 8)
     assert (params.coarse_window, params.coarse_levels, params.fine_window) == (128, 3, 72)
     assert (params.critic_rate, params.natural_rate, params.actor_rate) == (0.4, 0.4, 0.4)
-    assert (params.discount, params.weight_decay, params.average_reward_rate) == (0.3, 0.01,
+    assert (params.xi, params.weight_decay, params.average_reward_rate) == (0.3, 0.01,
                                                                                  0.01)
     aec = AEC(params, context(0))
     assert aec.observation_size == (128, 128)
@@ -57,6 +57,8 @@ def test_parameters_are_validated() -> None:
         AECParams(basis_rate=-1)
     with pytest.raises(ValidationError, match="pursuit_steps"):
         AECParams(bases=4, pursuit_steps=5)
+    with pytest.raises(ValidationError, match="no state file at /nope"):
+        AECParams(init_state="/nope")
 
 
 def test_a_step_returns_an_action_and_reports_both_errors(natural) -> None:  # type: ignore[no-untyped-def]
