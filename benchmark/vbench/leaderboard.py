@@ -79,7 +79,7 @@ def checkpoint_values(store: ResultStore, run: RunRow) -> dict[str, float]:
     curve = training_curve(store.series(run.id, "train/error"), period, protocol["ame_window"])
     values = {}
     for iteration in CHECKPOINTS:
-        if iteration <= protocol["iterations"]:
+        if iteration < protocol["iterations"]:  # the end is ame_final
             values[f"ame_{iteration // 1000}k"] = float(curve[iteration // period - 1])
     return values
 

@@ -51,13 +51,15 @@ class RunSummary:
 
 
 def git_revision() -> str | None:
-    """The git revision of the vbench source tree (``-dirty`` if modified), if any."""
+    """The git revision of the vbench checkout, ``-dirty`` if its code (not its docs or
+    tests) differs from it; None outside a git checkout."""
     source = Path(vbench.__file__).resolve().parent
     try:
         head = subprocess.run(["git", "-C", str(source), "rev-parse", "HEAD"],
                               capture_output=True, text=True, timeout=10, check=True).stdout
-        dirty = subprocess.run(["git", "-C", str(source), "status", "--porcelain",
-                                "--untracked-files=no"], capture_output=True, text=True,
+        dirty = subprocess.run(["git", "-C", str(source.parents[1]), "status", "--porcelain",
+                                "--untracked-files=no", "--", "benchmark", "plugins",
+                                "pyproject.toml"], capture_output=True, text=True,
                                timeout=10, check=True).stdout
     except (OSError, subprocess.SubprocessError):
         return None
