@@ -63,7 +63,7 @@ def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: s
             data.append(np.concatenate(errors))
     if not data:
         return
-    figure, axes = plt.subplots(figsize=(max(4.0, 1.2 * len(data) + 2), 4.5))
+    figure, axes = plt.subplots(figsize=(min(16.0, max(4.0, 0.6 * len(data) + 2)), 4.5))
     axes.boxplot(data, showfliers=False, whis=1.5)
     axes.set_xticks(range(1, len(labels) + 1), labels, rotation=30, ha="right", fontsize=7)
     axes.set_ylabel("|vergence error| at the last step of a stimulus (deg)")

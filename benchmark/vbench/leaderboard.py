@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import html
 import io
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
@@ -84,6 +85,11 @@ def checkpoint_values(store: ResultStore, run: RunRow) -> dict[str, float]:
     return values
 
 
+def natural_key(text: str) -> list[object]:
+    """Sort 'blur4' before 'blur16': digit runs compare as numbers."""
+    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", text)]
+
+
 def variant(run: RunRow) -> str:
     """A hash of a run's config but for its seed: runs pool only if it matches."""
     return job_key({key: value for key, value in run.config.items() if key != "seed"})[:8]
@@ -101,7 +107,8 @@ def group_runs(runs: Iterable[RunRow]) -> list[tuple[str, str, str, list[RunRow]
                           []).append(run)
     labels = [key[:3] for key in groups]
     out = []
-    for (scenario, condition, controller, config), members in groups.items():
+    for (scenario, condition, controller, config), members in sorted(
+            groups.items(), key=lambda item: (item[0][0], natural_key(item[0][1]))):
         if labels.count((scenario, condition, controller)) > 1:
             condition = f"{condition} [{config}]"
         out.append((scenario, condition, controller, members))
