@@ -164,7 +164,12 @@ def load_registry(extra_plugins: Iterable[object] = (), *,
         registry.plugins[name] = _describe(None, name, plugin)
         loaded.append((name, plugin))
     for name, plugin in loaded:
-        manager.register(plugin, name=name)
+        try:
+            manager.register(plugin, name=name)
+        except Exception as exc:  # e.g. a hook implementation with the wrong arguments
+            registry.plugins.pop(name, None)
+            registry.failures.append(PluginFailure(
+                name, "register", f"{type(exc).__name__}: {exc}", traceback.format_exc()))
     for kind, hook_name in KINDS.items():
         for impl in getattr(manager.hook, hook_name).get_hookimpls():
             _call_registration(registry, impl, kind)

@@ -108,3 +108,19 @@ def test_unknown_component_error_lists_what_is_available() -> None:
     registry = load_registry()
     with pytest.raises(ComponentError, match=r"did you mean 'tilt'\? \(available: blur, pan"):
         registry.get("perturbation", "tlt")
+
+
+class WrongArguments:
+    __name__ = "wrong"
+
+    @staticmethod
+    @hookimpl
+    def vbench_register_controllers(registrar):  # type: ignore[no-untyped-def]
+        registrar("x", None)
+
+
+def test_a_plugin_with_a_malformed_hook_is_recorded_and_the_others_work() -> None:
+    registry = load_registry([WrongArguments(), GoodPlugin()], entry_points=False)
+    assert [(f.plugin, f.stage) for f in registry.failures] == [("wrong", "register")]
+    assert "wrong" not in registry.plugins
+    assert registry.get("controller", "still").plugin == "good"
