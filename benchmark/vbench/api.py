@@ -208,6 +208,14 @@ class Controller(ABC):
         """Scalars of the last step to record as per-iteration series (e.g. the reward)."""
         return {}
 
+    def probe(self, frame: StereoFrame) -> Mapping[str, float]:
+        """What the controller makes of a frame, without acting on it or learning from it.
+
+        ``vbench landscape`` plots these against the vergence offset from the target
+        (e.g. the command it would give, an AEC's reconstruction errors); none: no plot.
+        """
+        return {}
+
     def save_state(self, path: Path) -> None:  # noqa: B027 - optional hook
         """Write the learned state to ``path`` (a controller without state writes nothing)."""
 

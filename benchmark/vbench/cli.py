@@ -14,6 +14,7 @@ import click
 
 from vbench import __version__
 from vbench.commands import (
+    landscape_command,
     leaderboard_command,
     plugins_command,
     results_command,
@@ -33,7 +34,8 @@ def build_cli() -> click.Group:
         """vbench: benchmark vergence controllers on simulated and real binocular heads."""
 
     for command in (run_command.run, validate_command.validate, plugins_command.plugins,
-                    results_command.results, leaderboard_command.leaderboard):
+                    results_command.results, leaderboard_command.leaderboard,
+                    landscape_command.landscape):
         cli.add_command(command)
     add_commands(default_registry(), cli)
     return cli

@@ -73,3 +73,52 @@ def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: s
     figure.savefig(path, dpi=120)
     plt.close(figure)
 
+
+
+def landscape_figure(curves: Sequence[tuple[str, str, np.ndarray, dict[str, np.ndarray]]],
+                     path: Path, title: str) -> None:
+    """Probe values against the vergence offset: a row per controller, a panel per value.
+
+    ``curves`` holds (condition, controller, offsets, {name: mean over stimuli}) per run;
+    a condition's seeds are drawn as thin lines of one colour, their mean as a thick one.
+    """
+    controllers = sorted({controller for _, controller, _, _ in curves})
+    names = {c: sorted({n for _, controller, _, v in curves if controller == c for n in v})
+             for c in controllers}
+    columns = max(len(v) for v in names.values())
+    figure, grid = plt.subplots(len(controllers), columns, squeeze=False,
+                                figsize=(3.6 * columns, 3.0 * len(controllers)))
+    conditions = list(dict.fromkeys(condition for condition, _, _, _ in curves))
+    colours = {c: plt.get_cmap("viridis")(i / max(1, len(conditions) - 1))
+               for i, c in enumerate(conditions)}
+    for r, controller in enumerate(controllers):
+        for c in range(columns):
+            axes = grid[r][c]
+            if c >= len(names[controller]):
+                axes.set_visible(False)
+                continue
+            name = names[controller][c]
+            for condition in conditions:
+                runs = [(x, v[name]) for cond, ctrl, x, v in curves
+                        if cond == condition and ctrl == controller and name in v]
+                if not runs:
+                    continue
+                for x, y in runs:
+                    axes.plot(x, y, color=colours[condition], lw=0.6, alpha=0.35)
+                x = runs[0][0]
+                mean = np.nanmean(np.stack([y for _, y in runs]), axis=0)
+                axes.plot(x, mean, color=colours[condition], lw=1.8,
+                          label=f"{condition} (n={len(runs)})")
+            if "command" in name:
+                x = curves[0][2]
+                axes.plot(x, -x, color="grey", lw=0.8, ls="--", label="ideal")
+            axes.axvline(0.0, color="grey", lw=0.6)
+            axes.axhline(0.0, color="grey", lw=0.4) if "command" in name else None
+            axes.set_title(f"{controller}: {name}", fontsize=9)
+            axes.set_xlabel("vergence offset from the target (deg)", fontsize=8)
+            axes.grid(True, alpha=0.3)
+            axes.legend(fontsize=6)
+    figure.suptitle(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)

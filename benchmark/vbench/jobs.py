@@ -62,6 +62,35 @@ def _build(registry: Registry, kind: str, config: dict[str, Any], *args: Any) ->
     return spec.factory(spec.validate(config["params"]), *args)
 
 
+@dataclass
+class Components:
+    """A job's backend, its eyes (with the perturbation chain) and its controller."""
+
+    backend: Backend
+    eyes: Eyes
+    controller: Controller
+
+
+def build_components(config: dict[str, Any], registry: Registry,
+                     controller_seed: np.random.SeedSequence) -> Components:
+    """Build what a resolved job config names; the caller closes the backend."""
+    backend: Backend = _build(registry, "backend", config["backend"])
+    try:
+        perturbations = [
+            ScheduledPerturbation(item["name"], _build(registry, "perturbation", item,
+                                                       backend.camera), item["onset"])
+            for item in config["perturbations"]]
+        controller: Controller = _build(
+            registry, "controller", config["controller"],
+            ControllerContext(np.random.default_rng(controller_seed), controller_seed,
+                              seed_index=config["seed"]["index"]))
+    except BaseException:
+        backend.close()
+        raise
+    return Components(backend, Eyes(backend, perturbations, controller.observation_size),
+                      controller)
+
+
 def run_job(job: Job, reporter: JobReporter | None = None,
             registry: Registry | None = None) -> JobResult:
     """Train the job's controller, then test it; raise whatever a component raises."""
@@ -71,17 +100,9 @@ def run_job(job: Job, reporter: JobReporter | None = None,
     train_config = TrainConfig.model_validate(config["protocol"]["train"])
     test_config = EvalConfig.model_validate(config["protocol"]["test"])
     started = time.perf_counter()
-    backend: Backend = _build(registry, "backend", config["backend"])
+    parts = build_components(config, registry, seeds.controller)
+    backend, eyes, controller = parts.backend, parts.eyes, parts.controller
     try:
-        perturbations = [
-            ScheduledPerturbation(item["name"], _build(registry, "perturbation", item,
-                                                       backend.camera), item["onset"])
-            for item in config["perturbations"]]
-        controller: Controller = _build(
-            registry, "controller", config["controller"],
-            ControllerContext(np.random.default_rng(seeds.controller), seeds.controller,
-                              seed_index=config["seed"]["index"]))
-        eyes = Eyes(backend, perturbations, controller.observation_size)
         train_set = load_texture_set(registry, config["textures"]["train"])
         train_schedule = make_schedule(train_config, len(train_set),
                                        np.random.default_rng(seeds.schedule))

@@ -90,6 +90,14 @@ class AEC(Controller):
     def diagnostics(self) -> Mapping[str, float]:
         return self._diagnostics
 
+    def probe(self, frame: StereoFrame) -> Mapping[str, float]:
+        """Reconstruction error per scale, the greedy command and the policy's mean one."""
+        state, errors = self.encode(frame)
+        probabilities = self.learner.probabilities(state)
+        return {"error_coarse": errors[0], "error_fine": errors[1],
+                "command_deg": float(self.actions[int(np.argmax(probabilities))]),
+                "policy_mean_deg": float(probabilities @ self.actions)}
+
     # --- state ---------------------------------------------------------------------
 
     def state(self) -> dict[str, np.ndarray]:

@@ -10,11 +10,13 @@ set and a confidence threshold (under which the controller holds still) complete
 from __future__ import annotations
 
 import math
+from abc import abstractmethod
+from collections.abc import Mapping
 
 import numpy as np
 from pydantic import Field
 
-from vbench.api import PAPER_ACTIONS_DEG, Params
+from vbench.api import PAPER_ACTIONS_DEG, Controller, Params, StereoFrame
 
 
 class CommandParams(Params):
@@ -47,3 +49,27 @@ class VergenceCommand:
         if p.quantize:
             change = float(self.actions[int(np.argmin(np.abs(self.actions - change)))])
         return change
+
+
+class DisparityController(Controller):
+    """A calibrated baseline: measure the fovea's disparity, command what nulls it."""
+
+    command: VergenceCommand
+    last_confidence: float = 0.0
+
+    @abstractmethod
+    def disparity(self, frame: StereoFrame) -> tuple[float, float]:
+        """(horizontal disparity px, confidence of the match) of the fovea."""
+
+    def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
+        disparity, self.last_confidence = self.disparity(frame)
+        return self.command(disparity, self.last_confidence)
+
+    def diagnostics(self) -> Mapping[str, float]:
+        return {"confidence": self.last_confidence}
+
+    def probe(self, frame: StereoFrame) -> Mapping[str, float]:
+        """The measured disparity, its confidence and the command they give."""
+        disparity, confidence = self.disparity(frame)
+        return {"disparity_px": disparity, "confidence": confidence,
+                "command_deg": self.command(disparity, confidence)}

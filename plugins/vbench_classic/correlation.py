@@ -12,8 +12,8 @@ import numba
 import numpy as np
 from pydantic import Field
 
-from vbench.api import Controller, ControllerContext, StereoFrame
-from vbench_classic.command import CommandParams, VergenceCommand
+from vbench.api import ControllerContext, StereoFrame
+from vbench_classic.command import CommandParams, DisparityController, VergenceCommand
 
 
 class CorrelationParams(CommandParams):
@@ -70,7 +70,7 @@ def peak(scores: np.ndarray) -> tuple[float, float]:
     return float(best), value
 
 
-class Correlation(Controller):
+class Correlation(DisparityController):
     """Template matching by ZNCC; assumes a rectified, horizontally displaced pair."""
 
     def __init__(self, params: CorrelationParams, context: ControllerContext) -> None:
@@ -78,7 +78,6 @@ class Correlation(Controller):
         self.command = VergenceCommand(params, context.actions_deg)
         self.observation_size = (params.template + 2 * params.search, params.template)
         self._scores = np.empty(2 * params.search + 1)
-        self.last_confidence = 0.0
 
     def disparity(self, frame: StereoFrame) -> tuple[float, float]:
         """(disparity px, confidence) of the fovea."""
@@ -87,9 +86,3 @@ class Correlation(Controller):
         position, confidence = peak(self._scores)
         return position - self.params.search, confidence
 
-    def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
-        disparity, self.last_confidence = self.disparity(frame)
-        return self.command(disparity, self.last_confidence)
-
-    def diagnostics(self) -> dict[str, float]:
-        return {"confidence": self.last_confidence}

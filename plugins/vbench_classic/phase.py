@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 from pydantic import Field
 
-from vbench.api import Controller, ControllerContext, StereoFrame
-from vbench_classic.command import CommandParams, VergenceCommand
+from vbench.api import ControllerContext, StereoFrame
+from vbench_classic.command import CommandParams, DisparityController, VergenceCommand
 from vbench_classic.correlation import peak
 
 
@@ -24,7 +24,7 @@ class PhaseParams(CommandParams):
     regularisation: float = Field(1e-6, gt=0.0, description="added to |cross power|")
 
 
-class PhaseCorrelation(Controller):
+class PhaseCorrelation(DisparityController):
     """Shift estimation from the phase of the cross-power spectrum."""
 
     def __init__(self, params: PhaseParams, context: ControllerContext) -> None:
@@ -33,7 +33,6 @@ class PhaseCorrelation(Controller):
         self.observation_size = (params.window, params.window)
         hann = np.hanning(params.window)
         self.taper = np.outer(hann, hann)
-        self.last_confidence = 0.0
 
     def disparity(self, frame: StereoFrame) -> tuple[float, float]:
         """(horizontal disparity px, peak height) of the fovea."""
@@ -47,9 +46,3 @@ class PhaseCorrelation(Controller):
         position, height = peak(surface[row])
         return position - centre, float(height)
 
-    def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
-        disparity, self.last_confidence = self.disparity(frame)
-        return self.command(disparity, self.last_confidence)
-
-    def diagnostics(self) -> dict[str, float]:
-        return {"confidence": self.last_confidence}

@@ -13,8 +13,8 @@ import numba
 import numpy as np
 from pydantic import Field
 
-from vbench.api import Controller, ControllerContext, StereoFrame
-from vbench_classic.command import CommandParams, VergenceCommand
+from vbench.api import ControllerContext, StereoFrame
+from vbench_classic.command import CommandParams, DisparityController, VergenceCommand
 from vbench_classic.correlation import peak
 
 
@@ -51,7 +51,7 @@ def horopter_scores(left: np.ndarray, right: np.ndarray, size: int, search: int,
         out[k] = matched / total if total > 0.0 else 0.0
 
 
-class ZeroDisparityFilter(Controller):
+class ZeroDisparityFilter(DisparityController):
     """Virtual horopter: pick the shift under which the fovea's centre matches best."""
 
     def __init__(self, params: ZDFParams, context: ControllerContext) -> None:
@@ -62,7 +62,6 @@ class ZeroDisparityFilter(Controller):
         self.centre = np.exp(-(axis[:, None] ** 2 + axis[None, :] ** 2)
                              / (2.0 * params.centre_sigma ** 2))
         self._scores = np.empty(2 * params.search + 1)
-        self.last_confidence = 0.0
 
     def disparity(self, frame: StereoFrame) -> tuple[float, float]:
         """(disparity px, how far the best shift stands above the median one)."""
@@ -81,9 +80,3 @@ class ZeroDisparityFilter(Controller):
         position, best = peak(self._scores)
         return position - p.search, best - float(np.median(self._scores))
 
-    def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
-        disparity, self.last_confidence = self.disparity(frame)
-        return self.command(disparity, self.last_confidence)
-
-    def diagnostics(self) -> dict[str, float]:
-        return {"confidence": self.last_confidence}

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -88,3 +89,42 @@ def test_leaderboard_tables_and_figures(tmp_path: Path, capsys: pytest.CaptureFi
     assert "<table>" in (out / "index.html").read_text()
     assert main(["leaderboard", "--db", db, "--scenario", "nope", "--out", str(out)]) == 2
     assert "no finished runs of nope" in capsys.readouterr().err
+
+
+def test_landscape_probes_stored_controllers(tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    scenario = write_scenario(tmp_path, """
+        [scenario]
+        name = "probe"
+        seeds = 2
+        [protocol.train]
+        iterations = 300
+        [protocol.test]
+        iterations = 100
+        [[controllers]]
+        name = "aec"
+        [[controllers]]
+        name = "correlation"
+        [[controllers]]
+        name = "random"
+        """)
+    db = str(tmp_path / "r.db")
+    assert main(["run", str(scenario), "--db", db]) == 0
+    out = tmp_path / "board"
+    assert main(["landscape", "--db", db, "--offsets", "-1:1:0.5", "--depths", "0.5",
+                 "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    rests = re.findall(r"default / correlation / seed \d: ([-+][\d.]+)", printed)
+    assert len(rests) == 2 and all(abs(float(rest)) < 0.05 for rest in rests)  # calibrated
+    rows = list(csv.DictReader(io.StringIO((out / "probe_landscape.csv").read_text())))
+    names = {(row["controller"], row["name"]) for row in rows}
+    assert ("aec", "error_fine") in names and ("correlation", "disparity_px") in names
+    assert not any(controller == "random" for controller, _ in names)  # nothing to probe
+    assert len(rows) == 2 * 5 * (4 + 3)  # seeds x offsets x (aec + correlation values)
+    assert all(row["stimuli"] == "5" for row in rows)  # the 5 held-out textures at 0.5 m
+    assert (out / "probe_landscape.png").stat().st_size > 1000
+    assert main(["landscape", "--db", db, "--offsets", "1:0:1"]) == 2
+    assert "--offsets: offsets '1:0:1'" in capsys.readouterr().err
+    assert main(["landscape", "--db", db, "--controller", "random"]) == 2
+    assert "reports anything to probe" in capsys.readouterr().err
+    assert main(["landscape", "--db", str(tmp_path / "none.db")]) == 2

@@ -133,3 +133,19 @@ def test_the_bases_image_shows_both_scales(tmp_path: Path) -> None:
         assert image.width > 2 * image.height / 2 and image.mode == "L"
         pixels = np.asarray(image)
     assert pixels.std() > 10
+
+
+def test_a_probe_reports_errors_and_commands_and_changes_nothing(natural) -> None:  # type: ignore[no-untyped-def]
+    stream = frames(natural, 60)
+    probed, twin = AEC(AECParams(), context(5)), AEC(AECParams(), context(5))
+    run(probed, stream[:40])
+    run(twin, stream[:40])
+    for frame, _ in stream[40:50]:
+        info = probed.probe(frame)
+        assert set(info) == {"error_coarse", "error_fine", "command_deg", "policy_mean_deg"}
+        assert 0.0 < info["error_coarse"] < 1.0 and 0.0 < info["error_fine"] < 1.0
+        assert info["command_deg"] in PAPER_ACTIONS_DEG
+        assert -8.0 <= info["policy_mean_deg"] <= 8.0
+    assert run(probed, stream[40:]) == run(twin, stream[40:])  # learning went on unchanged
+    for mine, theirs in zip(probed.coders, twin.coders, strict=True):
+        assert np.array_equal(mine.dictionary, theirs.dictionary)
