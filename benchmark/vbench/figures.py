@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from vbench.leaderboard import group_runs
+from vbench.leaderboard import group_runs, natural_key
 from vbench.metrics import stimulus_errors, training_curve
 from vbench.results import ResultStore, RunRow
 
@@ -88,7 +88,7 @@ def landscape_figure(curves: Sequence[tuple[str, str, np.ndarray, dict[str, np.n
     columns = max(len(v) for v in names.values())
     figure, grid = plt.subplots(len(controllers), columns, squeeze=False,
                                 figsize=(3.6 * columns, 3.0 * len(controllers)))
-    conditions = list(dict.fromkeys(condition for condition, _, _, _ in curves))
+    conditions = sorted({condition for condition, _, _, _ in curves}, key=natural_key)
     colours = {c: plt.get_cmap("viridis")(i / max(1, len(conditions) - 1))
                for i, c in enumerate(conditions)}
     for r, controller in enumerate(controllers):
