@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from vbench.leaderboard import group_runs, natural_key
-from vbench.metrics import stimulus_errors, training_curve
+from vbench.metrics import block_means, stimulus_errors, training_curve
 from vbench.results import ResultStore, RunRow
 
 
@@ -74,6 +74,47 @@ def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: s
     plt.close(figure)
 
 
+
+#: Series every run has; the rest of ``train/*`` are the controllers' own diagnostics.
+PROTOCOL_SERIES = ("train/error", "train/error_raw")
+
+
+def diagnostic_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: str,
+                      block: int = 1000) -> bool:
+    """The controllers' training diagnostics (e.g. an AEC's reconstruction error per scale)
+    in blocks of ``block`` iterations (fewer in a short run: 20 blocks at least), mean over
+    seeds: a panel per diagnostic, as Fig. 7. Returns False, drawing nothing, if no run
+    recorded a diagnostic.
+    """
+    panels: dict[str, dict[str, list[tuple[int, np.ndarray]]]] = {}
+    for label, group in _groups(runs).items():
+        for run in group:
+            for name in store.series_names(run.id):
+                if name.startswith("train/") and name not in PROTOCOL_SERIES:
+                    values = store.series(run.id, name)
+                    size = max(1, min(block, len(values) // 20))
+                    panels.setdefault(name, {}).setdefault(label, []).append(
+                        (size, block_means(values, size)))
+    if not panels:
+        return False
+    figure, grid = plt.subplots(1, len(panels), squeeze=False,
+                                figsize=(4.5 * len(panels), 3.6))
+    for axes, (name, groups) in zip(grid[0], sorted(panels.items()), strict=True):
+        for label, curves in groups.items():
+            size = curves[0][0]  # one configuration per group: the same length
+            length = min(len(curve) for _, curve in curves)
+            mean = np.nanmean(np.stack([curve[:length] for _, curve in curves]), axis=0)
+            axes.plot((np.arange(length) + 1) * size, mean, lw=1.2,
+                      label=f"{label} (n={len(curves)})")
+        axes.set_title(name.removeprefix("train/"), fontsize=9)
+        axes.set_xlabel("training iteration", fontsize=8)
+        axes.grid(True, alpha=0.3)
+        axes.legend(fontsize=6)
+    figure.suptitle(f"{title} (block means)")
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return True
 
 def landscape_figure(curves: Sequence[tuple[str, str, np.ndarray, dict[str, np.ndarray]]],
                      path: Path, title: str) -> None:

@@ -73,3 +73,15 @@ def evaluation_metrics(errors: np.ndarray, period: int) -> dict[str, float]:
              box_stats(stimulus_errors(errors, period)).items()}
     stats["test_median_all"] = float(np.median(np.abs(errors)))
     return stats
+
+
+def block_means(values: np.ndarray, block: int) -> np.ndarray:
+    """Means of consecutive blocks of ``block`` values (NaNs skipped; a short tail dropped)."""
+    count = len(values) // block
+    if count == 0:
+        return np.empty(0)
+    blocks = np.asarray(values[:count * block], dtype=np.float64).reshape(count, block)
+    finite = np.isfinite(blocks)
+    totals = np.where(finite, blocks, 0.0).sum(axis=1)
+    counts = finite.sum(axis=1)
+    return np.where(counts > 0, totals / np.maximum(counts, 1), np.nan)

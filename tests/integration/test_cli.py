@@ -87,6 +87,7 @@ def test_leaderboard_tables_and_figures(tmp_path: Path, capsys: pytest.CaptureFi
     assert (out / "smoke_ame.png").stat().st_size > 1000
     assert (out / "smoke_test.png").stat().st_size > 1000
     assert "<table>" in (out / "index.html").read_text()
+    assert not (out / "smoke_diagnostics.png").exists()  # the random policy reports none
     assert main(["leaderboard", "--db", db, "--scenario", "nope", "--out", str(out)]) == 2
     assert "no finished runs of nope" in capsys.readouterr().err
 
@@ -123,6 +124,8 @@ def test_landscape_probes_stored_controllers(tmp_path: Path,
     assert len(rows) == 2 * 5 * (4 + 3)  # seeds x offsets x (aec + correlation values)
     assert all(row["stimuli"] == "5" for row in rows)  # the 5 held-out textures at 0.5 m
     assert (out / "probe_landscape.png").stat().st_size > 1000
+    assert main(["leaderboard", "--db", db, "--out", str(out)]) == 0
+    assert (out / "probe_diagnostics.png").stat().st_size > 1000  # the AEC's errors, etc.
     assert main(["landscape", "--db", db, "--offsets", "1:0:1"]) == 2
     assert "--offsets: offsets '1:0:1'" in capsys.readouterr().err
     assert main(["landscape", "--db", db, "--controller", "random"]) == 2

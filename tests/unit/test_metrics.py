@@ -7,6 +7,7 @@ import pytest
 
 from vbench.metrics import (
     ame_curve,
+    block_means,
     box_stats,
     evaluation_metrics,
     stimulus_errors,
@@ -93,3 +94,11 @@ def test_evaluation_metrics_use_last_iterations_and_all() -> None:
     metrics = evaluation_metrics(errors, 10)
     assert metrics["test_median"] == pytest.approx(0.2)
     assert metrics["test_median_all"] == pytest.approx(np.median(np.abs(errors)))
+
+
+def test_block_means_skip_nans_and_drop_a_short_tail() -> None:
+    values = np.array([1.0, 3.0, np.nan, 5.0, np.nan, np.nan, 7.0], dtype=np.float32)
+    assert block_means(values, 2).tolist()[:2] == [2.0, 5.0]
+    assert np.isnan(block_means(values, 2)[2])
+    assert len(block_means(values, 2)) == 3
+    assert block_means(values, 8).size == 0

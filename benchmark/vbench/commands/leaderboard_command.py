@@ -8,7 +8,7 @@ import click
 
 from vbench.commands.options import db_option
 from vbench.errors import VbenchError
-from vbench.figures import ame_curves, error_boxes
+from vbench.figures import ame_curves, diagnostic_curves, error_boxes
 from vbench.leaderboard import build_rows, csv_text, html_table, markdown
 from vbench.results import ResultStore
 
@@ -50,6 +50,8 @@ def _write(db: str, scenarios: tuple[str, ...], folder: Path, figures: bool) -> 
                 runs = store.runs(scenario=name, status="finished")
                 ame_curves(store, runs, folder / f"{name}_ame.png", f"{name}: AME in training")
                 error_boxes(store, runs, folder / f"{name}_test.png", f"{name}: greedy test")
+                diagnostic_curves(store, runs, folder / f"{name}_diagnostics.png",
+                                  f"{name}: controller diagnostics in training")
         (folder / "README.md").write_text("# vbench leaderboard\n\n" + "\n".join(sections),
                                           encoding="utf-8")
         (folder / "index.html").write_text(
