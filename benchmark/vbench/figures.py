@@ -153,8 +153,8 @@ def landscape_figure(curves: Sequence[tuple[str, str, np.ndarray, dict[str, np.n
             if "command" in name:
                 x = curves[0][2]
                 axes.plot(x, -x, color="grey", lw=0.8, ls="--", label="ideal")
+                axes.axhline(0.0, color="grey", lw=0.4)
             axes.axvline(0.0, color="grey", lw=0.6)
-            axes.axhline(0.0, color="grey", lw=0.4) if "command" in name else None
             axes.set_title(f"{controller}: {name}", fontsize=9)
             axes.set_xlabel("vergence offset from the target (deg)", fontsize=8)
             axes.grid(True, alpha=0.3)
