@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vbench_aec.pursuit import STRIP, learn_atoms, matching_pursuit, summarise, update_gram
+from vbench_aec.pursuit import learn_atoms, matching_pursuit, summarise, update_gram
 
 
 class SparseCoder:
@@ -34,7 +34,6 @@ class SparseCoder:
         self._features = np.empty(bases, np.float32)
         self._inverse_norms = np.empty(bases, np.float32)
         self._scratch = np.zeros((bases, bases), np.float32)
-        self._columns = np.empty((STRIP, bases), np.float32)
 
     def refresh_gram(self) -> None:
         """G = Phi Phi^T, exactly."""
@@ -76,7 +75,7 @@ class SparseCoder:
             self.refresh_gram()
         else:
             update_gram(self.gram, self._corr, self._atoms, self._merged, step,
-                        self._inverse_norms, self._scratch, self._columns)
+                        self._inverse_norms, self._scratch)
 
     def load(self, dictionary: np.ndarray, gram: np.ndarray, updates: int) -> None:
         """Take a saved dictionary, its Gram matrix and update count (to continue exactly)."""

@@ -15,7 +15,6 @@ import numba
 import numpy as np
 
 _LOW = np.int64(0xFFFFFFFF)
-STRIP = 16
 
 
 @numba.njit(cache=True, fastmath=True, inline="always")
@@ -127,8 +126,7 @@ def learn_atoms(dictionary: np.ndarray, residual: np.ndarray, atoms: np.ndarray,
 
 @numba.njit(cache=True, fastmath=True)
 def update_gram(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray, merged: np.ndarray,
-                rate: float, inverse_norms: np.ndarray, scratch: np.ndarray,
-                columns: np.ndarray) -> None:
+                rate: float, inverse_norms: np.ndarray, scratch: np.ndarray) -> None:
     """The Gram matrix after :func:`learn_atoms`, to first order in the rate.
 
     With b_j = sum_p a_pj e_p and W[j, i] = phi_i . b_j = sum_p a_pj (Phi^T e_p)_i (the
@@ -136,8 +134,7 @@ def update_gram(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray, merged: n
     (G_ij + rate (W_ij + W_ji) + rate^2 b_i . b_j) n_i n_j, n = ``inverse_norms``. This
     drops the rate^2 term (about 1e-5 a step at most), keeps the diagonal at 1, and is
     refreshed exactly now and then. ``scratch`` (atoms x atoms) must be all zero; it
-    is left so. ``columns`` (``STRIP`` x atoms) is work space: W^T is read a strip of
-    rows at a time, so the transposed read happens once per element, in cache.
+    is left so.
     """
     patches, steps = atoms.shape
     count = gram.shape[0]
@@ -150,18 +147,12 @@ def update_gram(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray, merged: n
                 for i in range(count):
                     target[i] += a * row[i]
     c = np.float32(rate)
-    for top in range(0, count, STRIP):
-        rows = min(STRIP, count - top)
-        for j in range(count):  # the strip's columns of W, gathered once as rows
-            for r in range(rows):
-                columns[r, j] = scratch[j, top + r]
-        for r in range(rows):
-            i = top + r
-            ni = inverse_norms[i]
-            for j in range(count):
-                gram[i, j] = (gram[i, j] + c * (scratch[i, j] + columns[r, j])) \
-                    * (ni * inverse_norms[j])
-            gram[i, i] = 1.0
+    for i in range(count):
+        ni = inverse_norms[i]
+        for j in range(count):
+            gram[i, j] = (gram[i, j] + c * (scratch[i, j] + scratch[j, i])) \
+                * (ni * inverse_norms[j])
+        gram[i, i] = 1.0
     for p in range(patches):
         for s in range(steps):
             if merged[p, s] != 0.0:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from vbench_aec.coder import SparseCoder
-from vbench_aec.pursuit import STRIP, learn_atoms, matching_pursuit, summarise, update_gram
+from vbench_aec.pursuit import learn_atoms, matching_pursuit, summarise, update_gram
 
 
 def dictionary(atoms: int, dims: int, seed: int) -> np.ndarray:
@@ -127,6 +127,5 @@ def test_kernels_reject_nothing_silently_on_a_zero_patch() -> None:
     assert learn_atoms(coder.dictionary, coder.residual(), coder._atoms, coder._merged, 0.1,
                        inverse) == 0
     scratch = np.zeros((20, 20), np.float32)
-    update_gram(coder.gram, coder._corr, coder._atoms, coder._merged, 0.1, inverse, scratch,
-                np.empty((STRIP, 20), np.float32))
+    update_gram(coder.gram, coder._corr, coder._atoms, coder._merged, 0.1, inverse, scratch)
     assert not scratch.any()
