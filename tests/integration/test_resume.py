@@ -49,6 +49,12 @@ def children(pid: int) -> list[int]:
     return found
 
 
+def catch_sigint() -> None:
+    """In the child: take Ctrl-C even if the test runs where SIGINT is ignored (a shell's
+    background job ignores it, and the ignoring is inherited)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def gone(pids: list[int], timeout: float = 20.0) -> bool:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -64,12 +70,12 @@ def gone(pids: list[int], timeout: float = 20.0) -> bool:
 @pytest.mark.parametrize(("jobs", "how"), [("1", "ctrl-c"), ("2", "ctrl-c"), ("2", "sigterm")])
 def test_an_interrupted_run_keeps_finished_jobs_and_resumes(tmp_path: Path, jobs: str,
                                                             how: str) -> None:
-    path = write_scenario(tmp_path, SLOW.format(iterations=300_000))
+    path = write_scenario(tmp_path, SLOW.format(iterations=1_000_000))  # ~3 s a job
     db = tmp_path / "r.db"
     command = [sys.executable, "-c", "from vbench.cli import entry; entry()", "run", str(path),
                "--db", str(db), "--jobs", jobs, "--no-progress"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, start_new_session=True)
+                               text=True, start_new_session=True, preexec_fn=catch_sigint)
     deadline = time.monotonic() + 120
     while not finished(db) and time.monotonic() < deadline:
         time.sleep(0.2)
