@@ -42,9 +42,9 @@ def landscape(db: str, scenarios: tuple[str, ...], conditions: tuple[str, ...],
     """What each stored controller makes of frames at known vergence offsets.
 
     Rebuilds every finished run (backend, perturbations, controller with its learned
-    state), shows it each test texture at each depth, from target - 5 to target + 5 deg,
-    and plots what it reports (e.g. reconstruction error per scale, the command it
-    would give). Writes SCENARIO_landscape.csv and .png per scenario.
+    state), shows it each test texture at each depth at offsets from the target (by
+    default -5 to +5 deg), and plots what it reports (e.g. reconstruction error per
+    scale, the command it would give). Writes SCENARIO_landscape.csv and .png.
     """
     offsets_deg = _parse(offsets_from_text, offsets, "--offsets")
     depths_m = _parse(_depths, depths, "--depths")
