@@ -45,14 +45,19 @@ def _terminate(signum: int, frame: object) -> None:
     raise KeyboardInterrupt  # SIGTERM stops a run as Ctrl-C does: finished jobs are kept
 
 
+def _is_run(argv: Sequence[str] | None) -> bool:
+    words = list(argv) if argv is not None else sys.argv[1:]
+    return "run" in words[:1]
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``vbench`` script; returns the exit code."""
     try:
         result = build_cli().main(args=list(argv) if argv is not None else None,
                                   prog_name="vbench", standalone_mode=False)
     except (click.exceptions.Abort, KeyboardInterrupt):
-        click.echo("interrupted: finished jobs are stored; run the same command again to "
-                   "resume", err=True)
+        click.echo("interrupted" + (": finished jobs are stored; run the same command again "
+                                    "to resume" if _is_run(argv) else ""), err=True)
         return INTERRUPTED
     except click.ClickException as exc:
         exc.show()
