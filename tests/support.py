@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import textwrap
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+
+from vbench import hookimpl
 
 
 def normalised(patch: np.ndarray) -> np.ndarray:
@@ -58,3 +62,18 @@ def random_texture(size: int = 256, seed: int = 0, smooth: int = 2) -> np.ndarra
         noise = np.apply_along_axis(lambda m: np.convolve(m, kernel, mode="same"), axis, noise)
     noise = (noise - noise.min()) / (noise.max() - noise.min())
     return noise.astype(np.float32)
+
+
+def controller_plugin(plugin: str, **factories: Callable[..., Any]) -> object:
+    """An in-process plugin object that registers each ``name=factory`` as a controller."""
+
+    class Plugin:
+        __name__ = plugin
+
+        @staticmethod
+        @hookimpl
+        def vbench_register_controllers(register):  # type: ignore[no-untyped-def]
+            for name, factory in factories.items():
+                register(name, factory)
+
+    return Plugin()

@@ -21,7 +21,7 @@ from vbench.commands import (
     run_command,
     validate_command,
 )
-from vbench.errors import VbenchError
+from vbench.errors import Interrupted, VbenchError
 from vbench.plugins import add_commands, default_registry
 
 INTERRUPTED = 130
@@ -45,19 +45,15 @@ def _terminate(signum: int, frame: object) -> None:
     raise KeyboardInterrupt  # SIGTERM stops a run as Ctrl-C does: finished jobs are kept
 
 
-def _is_run(argv: Sequence[str] | None) -> bool:
-    words = list(argv) if argv is not None else sys.argv[1:]
-    return "run" in words[:1]
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``vbench`` script; returns the exit code."""
     try:
         result = build_cli().main(args=list(argv) if argv is not None else None,
                                   prog_name="vbench", standalone_mode=False)
-    except (click.exceptions.Abort, KeyboardInterrupt):
-        click.echo("interrupted" + (": finished jobs are stored; run the same command again "
-                                    "to resume" if _is_run(argv) else ""), err=True)
+    except (click.exceptions.Abort, KeyboardInterrupt) as exc:
+        cause = exc if isinstance(exc, Interrupted) else exc.__cause__  # click wraps it
+        hint = cause.hint if isinstance(cause, Interrupted) else ""
+        click.echo("interrupted" + (f": {hint}" if hint else ""), err=True)
         return INTERRUPTED
     except click.ClickException as exc:
         exc.show()

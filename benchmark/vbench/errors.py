@@ -21,3 +21,11 @@ class RunFailed(VbenchError):
     """A run in which at least one job failed (exit code 1)."""
 
     exit_code = 1
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM, with what the interrupted command wants the user to know."""
+
+    def __init__(self, hint: str) -> None:
+        super().__init__(hint)
+        self.hint = hint

@@ -74,7 +74,6 @@ def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: s
     plt.close(figure)
 
 
-
 #: Series every run has; the rest of ``train/*`` are the controllers' own diagnostics.
 PROTOCOL_SERIES = ("train/error", "train/error_raw")
 
@@ -115,6 +114,7 @@ def diagnostic_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, ti
     figure.savefig(path, dpi=110)
     plt.close(figure)
     return True
+
 
 def landscape_figure(curves: Sequence[tuple[str, str, np.ndarray, dict[str, np.ndarray]]],
                      path: Path, title: str) -> None:

@@ -106,8 +106,6 @@ class CameraModel:
         when tan(alpha/2) + tan(alpha/2 - yaw) = b/d. With yaw = 0 this is alpha*.
         """
         k = self.baseline_m / depth_m
-        if right_ray_yaw_rad == 0.0:
-            return math.degrees(2.0 * math.atan(k / 2.0))
         # T = tan(alpha/2), q = tan(-yaw): q T^2 - (2 + k q) T + (k - q) = 0; the root near
         # (k - q) / 2, rationalised so that it also holds as q -> 0
         q = math.tan(-right_ray_yaw_rad)

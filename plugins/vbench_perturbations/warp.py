@@ -40,7 +40,7 @@ def warp_cubic(source: np.ndarray, sx0: int, sy0: int, out: np.ndarray, ox0: int
     (sx0, sy0). Taps outside ``source`` read ``fill`` (as a float32): the source is
     framed by ``PAD`` pixels of it and each 4x4 tap block clamped into the frame, so
     one branch-free expression serves the interior and the edges. A row's sample
-    positions are computed first, then sampled (the split halves the time).
+    positions are computed first, then sampled (the split saves a third of the time).
     """
     h = out_to_source
     h00, h01, h02 = h[0, 0], h[0, 1], h[0, 2]

@@ -10,10 +10,9 @@ import time
 from pathlib import Path
 
 import pytest
-from support import write_scenario
+from support import controller_plugin, write_scenario
 
 import vbench.plugins as plugins
-from vbench import hookimpl
 from vbench.api import Controller, ControllerContext, NoParams, StereoFrame
 from vbench.cli import main
 from vbench.results import ResultStore
@@ -112,19 +111,11 @@ class Flaky(Controller):
         return 0.0
 
 
-class FlakyPlugin:
-    __name__ = "flaky"
-
-    @staticmethod
-    @hookimpl
-    def vbench_register_controllers(register):  # type: ignore[no-untyped-def]
-        register("flaky", Flaky)
-
-
 def test_a_crashing_job_fails_alone_and_is_retried_on_rerun(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
         capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.setattr(plugins, "_cached", {"default": plugins.load_registry([FlakyPlugin()])})
+    registry = plugins.load_registry([controller_plugin("flaky", flaky=Flaky)])
+    monkeypatch.setattr(plugins, "_cached", {"default": registry})
     path = write_scenario(tmp_path, SLOW.format(iterations=200).replace("random", "flaky")
                           .replace("seeds = 6", "seeds = 3"))
     db = tmp_path / "r.db"
@@ -158,15 +149,6 @@ class Wild(Controller):
         return float("nan") if self.steps == 5 else 0.5
 
 
-class WildPlugin:
-    __name__ = "wild"
-
-    @staticmethod
-    @hookimpl
-    def vbench_register_controllers(register):  # type: ignore[no-untyped-def]
-        register("wild", Wild)
-
-
 def test_the_api_runs_in_process_plugins_and_a_nan_action_fails_its_job(
         tmp_path: Path) -> None:
     from rich.console import Console
@@ -174,7 +156,7 @@ def test_the_api_runs_in_process_plugins_and_a_nan_action_fails_its_job(
     from vbench.runner import run_scenario
     from vbench.scenario import load_scenario
 
-    registry = plugins.load_registry([WildPlugin()])
+    registry = plugins.load_registry([controller_plugin("wild", wild=Wild)])
     path = write_scenario(tmp_path, SLOW.format(iterations=200).replace("random", "wild")
                           .replace("seeds = 6", "seeds = 1"))
     with ResultStore(tmp_path / "r.db") as store:

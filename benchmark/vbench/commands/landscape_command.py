@@ -126,25 +126,26 @@ def _write(folder: Path, scenario: str, probed: list[tuple[RunRow, Landscape]]) 
                      "mean", "stimuli"])
     curves = []
     for run, found in probed:
-        means = {name: found.mean(name) for name in sorted(found.values)}
-        if not all(found.complete(name).any() for name in found.values):
+        complete = {name: found.complete(name) for name in sorted(found.values)}
+        means = {name: found.mean(name) for name in complete}
+        if not all(rows.any() for rows in complete.values()):
             click.echo(f"{run.condition} / {run.controller} / seed {run.seed_index}: no "
                        f"stimulus could be probed at every offset (the eyes cannot diverge "
                        f"that far): choose nearer --depths or narrower --offsets", err=True)
-        curves.append((run.condition, run.controller, found.offsets_deg, means))
+        curves.append((run, found.offsets_deg, means))
         for name, mean in means.items():
-            count = int(found.complete(name).sum())
+            count = int(complete[name].sum())
             for offset, value in zip(found.offsets_deg, mean, strict=True):
                 writer.writerow([scenario, run.condition, run.controller, run.seed_index, name,
                                  f"{offset:g}", f"{value:.6g}", count])
     (folder / f"{scenario}_landscape.csv").write_text(buffer.getvalue(), encoding="utf-8")
-    landscape_figure(curves, folder / f"{scenario}_landscape.png",
+    landscape_figure([(run.condition, run.controller, offsets, means)
+                      for run, offsets, means in curves], folder / f"{scenario}_landscape.png",
                      f"{scenario}: what the trained controllers make of known offsets")
     click.echo(f"{scenario}: where the command comes to rest (deg from the target)")
-    for run, found in probed:
-        if "command_deg" in found.values:
-            rest = settling_offset(found.offsets_deg, found.mean("command_deg"))
-            click.echo(f"  {run.condition} / {run.controller} / seed {run.seed_index}: "
-                       f"{rest:+.2f}" if not math.isnan(rest) else
-                       f"  {run.condition} / {run.controller} / seed {run.seed_index}: nowhere")
+    for run, offsets, means in curves:
+        if "command_deg" in means:
+            rest = settling_offset(offsets, means["command_deg"])
+            where = "nowhere" if math.isnan(rest) else f"{rest:+.2f}"
+            click.echo(f"  {run.condition} / {run.controller} / seed {run.seed_index}: {where}")
     click.echo(f"wrote {folder / f'{scenario}_landscape.csv'} and .png")

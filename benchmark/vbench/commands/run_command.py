@@ -6,7 +6,7 @@ import click
 from rich.console import Console
 
 from vbench.commands.options import db_option, set_option
-from vbench.errors import RunFailed
+from vbench.errors import Interrupted, RunFailed
 from vbench.plugins import default_registry
 from vbench.results import ResultStore
 from vbench.runner import run_scenario
@@ -29,9 +29,13 @@ def run(scenario_file: str, overrides: tuple[str, ...], workers: int, executor: 
     scenario = load_scenario(scenario_file, registry, overrides)
     name = executor or ("serial" if workers == 1 else "process")
     console = Console(stderr=True, soft_wrap=True)
-    with ResultStore(db) as store:
-        summary = run_scenario(scenario, store, registry, executor=name, workers=workers,
-                               console=console, show_progress=progress)
+    try:
+        with ResultStore(db) as store:
+            summary = run_scenario(scenario, store, registry, executor=name, workers=workers,
+                                   console=console, show_progress=progress)
+    except KeyboardInterrupt:
+        raise Interrupted("finished jobs are stored; run the same command again to "
+                          "resume") from None
     console.print(f"{summary.finished} finished, {summary.failed} failed, "
                   f"{summary.skipped} skipped (already finished); results in {db}")
     if not summary.ok:
