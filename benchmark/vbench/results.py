@@ -114,12 +114,13 @@ class ResultStore:
             raise VbenchError(f"{self.path}: cannot open results database ({exc})") from None
 
     def _check_version(self) -> None:
-        row = self._db.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
-        if row is None:
-            with self._db:
-                self._db.execute("INSERT INTO meta VALUES ('schema', ?)", (str(SCHEMA_VERSION),))
-        elif int(row[0]) != SCHEMA_VERSION:
-            raise VbenchError(f"{self.path}: results schema {row[0]}, this vbench reads "
+        # Another process may be creating the same file: insert only if absent, then read.
+        with self._db:
+            self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema', ?)",
+                             (str(SCHEMA_VERSION),))
+        (version,) = self._db.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
+        if int(version) != SCHEMA_VERSION:
+            raise VbenchError(f"{self.path}: results schema {version}, this vbench reads "
                               f"{SCHEMA_VERSION}")
 
     def close(self) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sqlite3
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -86,3 +87,28 @@ def test_a_failed_attempt_drops_what_an_earlier_one_left(tmp_path: Path) -> None
         (run,) = store.runs()
         assert run.status == "failed" and run.metrics == {}
         assert store.series_names(run_id) == [] and list(store.artifact_names(run_id)) == []
+
+
+
+def test_a_database_another_process_is_creating_opens(tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """Two processes create one file: the other writes the schema row just before we do."""
+    path = tmp_path / "r.db"
+    connect = sqlite3.connect
+
+    def racing_connect(*args: Any, **kwargs: Any) -> sqlite3.Connection:
+        connection = connect(*args, **kwargs)
+
+        def before(statement: str) -> None:
+            if statement.lstrip().upper().startswith("INSERT") and "meta" in statement:
+                with connect(path) as other:
+                    other.execute("INSERT OR IGNORE INTO meta VALUES ('schema', '2')")
+
+        connection.set_trace_callback(before)
+        return connection
+
+    monkeypatch.setattr(sqlite3, "connect", racing_connect)
+    ResultStore(path).close()
+    monkeypatch.undo()
+    with ResultStore(path) as store:
+        assert store.finished_keys() == set()
