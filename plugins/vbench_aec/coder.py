@@ -34,6 +34,7 @@ class SparseCoder:
         self._features = np.empty(bases, np.float32)
         self._inverse_norms = np.empty(bases, np.float32)
         self._scratch = np.zeros((bases, bases), np.float32)
+        self._used = np.zeros(bases, np.bool_)
 
     def refresh_gram(self) -> None:
         """G = Phi Phi^T, exactly."""
@@ -75,7 +76,7 @@ class SparseCoder:
             self.refresh_gram()
         else:
             update_gram(self.gram, self._corr, self._atoms, self._merged, step,
-                        self._inverse_norms, self._scratch)
+                        self._inverse_norms, self._scratch, self._used)
 
     def load(self, dictionary: np.ndarray, gram: np.ndarray, updates: int) -> None:
         """Take a saved dictionary, its Gram matrix and update count (to continue exactly)."""

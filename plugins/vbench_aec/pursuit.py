@@ -126,15 +126,16 @@ def learn_atoms(dictionary: np.ndarray, residual: np.ndarray, atoms: np.ndarray,
 
 @numba.njit(cache=True, fastmath=True)
 def update_gram(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray, merged: np.ndarray,
-                rate: float, inverse_norms: np.ndarray, scratch: np.ndarray) -> None:
+                rate: float, inverse_norms: np.ndarray, scratch: np.ndarray,
+                used: np.ndarray) -> None:
     """The Gram matrix after :func:`learn_atoms`, to first order in the rate.
 
     With b_j = sum_p a_pj e_p and W[j, i] = phi_i . b_j = sum_p a_pj (Phi^T e_p)_i (the
     residual correlations the pursuit left in ``corr``), the new Gram matrix is
     (G_ij + rate (W_ij + W_ji) + rate^2 b_i . b_j) n_i n_j, n = ``inverse_norms``. This
     drops the rate^2 term (about 1e-5 a step at most), keeps the diagonal at 1, and is
-    refreshed exactly now and then. ``scratch`` (atoms x atoms) must be all zero; it
-    is left so.
+    refreshed exactly now and then. ``scratch`` (atoms x atoms) must be all zero and
+    ``used`` (atoms, bool) all false; both are left so.
     """
     patches, steps = atoms.shape
     count = gram.shape[0]
@@ -143,7 +144,9 @@ def update_gram(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray, merged: n
         for s in range(steps):
             a = merged[p, s]
             if a != 0.0:
-                target = scratch[atoms[p, s]]
+                k = atoms[p, s]
+                used[k] = True
+                target = scratch[k]
                 for i in range(count):
                     target[i] += a * row[i]
     c = np.float32(rate)
@@ -153,7 +156,7 @@ def update_gram(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray, merged: n
             gram[i, j] = (gram[i, j] + c * (scratch[i, j] + scratch[j, i])) \
                 * (ni * inverse_norms[j])
         gram[i, i] = 1.0
-    for p in range(patches):
-        for s in range(steps):
-            if merged[p, s] != 0.0:
-                scratch[atoms[p, s], :] = 0.0
+    for k in range(count):
+        if used[k]:
+            scratch[k, :] = 0.0
+            used[k] = False

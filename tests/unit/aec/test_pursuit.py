@@ -126,6 +126,7 @@ def test_kernels_reject_nothing_silently_on_a_zero_patch() -> None:
     inverse = np.empty(20, np.float32)
     assert learn_atoms(coder.dictionary, coder.residual(), coder._atoms, coder._merged, 0.1,
                        inverse) == 0
-    scratch = np.zeros((20, 20), np.float32)
-    update_gram(coder.gram, coder._corr, coder._atoms, coder._merged, 0.1, inverse, scratch)
-    assert not scratch.any()
+    scratch, used = np.zeros((20, 20), np.float32), np.zeros(20, np.bool_)
+    update_gram(coder.gram, coder._corr, coder._atoms, coder._merged, 0.1, inverse, scratch,
+                used)
+    assert not scratch.any() and not used.any()
