@@ -92,6 +92,24 @@ def test_leaderboard_tables_and_figures(tmp_path: Path, capsys: pytest.CaptureFi
     assert "no finished runs of nope" in capsys.readouterr().err
 
 
+def test_leaderboard_of_several_databases(tmp_path: Path,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    first, second = str(tmp_path / "a.db"), str(tmp_path / "b.db")
+    smoke = str(SCENARIOS / "smoke.toml")
+    assert main(["run", smoke, "--db", first]) == 0
+    assert main(["run", smoke, "--db", second, "--set", "scenario.name=other"]) == 0
+    out = tmp_path / "board"
+    assert main(["leaderboard", "--db", first, "--db", second, "--out", str(out),
+                 "--no-figures"]) == 0
+    table = (out / "README.md").read_text()
+    assert "## other" in table and "## smoke" in table
+    assert (out / "other.csv").exists() and (out / "smoke.csv").exists()
+    assert main(["leaderboard", "--db", first, "--db", first, "--out", str(out)]) == 0
+    assert main(["run", smoke, "--db", second]) == 0
+    assert main(["leaderboard", "--db", first, "--db", second, "--out", str(out)]) == 2
+    assert f"scenario 'smoke' has runs in both {first} and {second}" in capsys.readouterr().err
+
+
 def test_landscape_probes_stored_controllers(tmp_path: Path,
                                              capsys: pytest.CaptureFixture[str]) -> None:
     scenario = write_scenario(tmp_path, """

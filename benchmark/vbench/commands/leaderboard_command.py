@@ -2,44 +2,61 @@
 
 from __future__ import annotations
 
+from contextlib import ExitStack
 from pathlib import Path
 
 import click
 
-from vbench.commands.options import db_option
+from vbench.commands.options import DEFAULT_DB
 from vbench.errors import VbenchError
 from vbench.figures import ame_curves, diagnostic_curves, error_boxes
-from vbench.leaderboard import build_rows, csv_text, html_table, markdown
+from vbench.leaderboard import Row, build_rows, csv_text, html_table, markdown
 from vbench.results import ResultStore
 
 
 @click.command()
-@db_option
+@click.option("--db", "dbs", multiple=True, default=(DEFAULT_DB,), show_default=True,
+              type=click.Path(dir_okay=False),
+              help="SQLite results database (repeatable: the scenarios of several; each "
+                   "scenario must come from one).")
 @click.option("--scenario", "scenarios", multiple=True,
               help="Only these scenarios (repeatable; default: all).")
 @click.option("--out", "out", default="leaderboard", show_default=True,
               type=click.Path(file_okay=False), help="Folder for the tables and figures.")
 @click.option("--figures/--no-figures", default=True, help="Draw the AME and test figures.")
-def leaderboard(db: str, scenarios: tuple[str, ...], out: str, figures: bool) -> int:
+def leaderboard(dbs: tuple[str, ...], scenarios: tuple[str, ...], out: str,
+                figures: bool) -> int:
     """Tables (mean and 95% bootstrap CI over seeds) and figures, one set per scenario."""
-    if not Path(db).exists():
-        raise VbenchError(f"{db}: no results database (run a scenario first, or pass --db)")
+    for db in dbs:
+        if not Path(db).exists():
+            raise VbenchError(f"{db}: no results database (run a scenario first, or pass --db)")
     folder = Path(out)
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        _write(db, scenarios, folder, figures)
+        _write(dbs, scenarios, folder, figures)
     except OSError as exc:
         raise VbenchError(f"{folder}: cannot write the leaderboard ({exc})") from None
     return 0
 
 
-def _write(db: str, scenarios: tuple[str, ...], folder: Path, figures: bool) -> None:
-    with ResultStore(db) as store:
-        rows = build_rows(store, scenarios or None)
+def _write(dbs: tuple[str, ...], scenarios: tuple[str, ...], folder: Path,
+           figures: bool) -> None:
+    with ExitStack() as stack:
+        rows: list[Row] = []
+        source: dict[str, tuple[str, ResultStore]] = {}
+        for db in dict.fromkeys(dbs):
+            store = stack.enter_context(ResultStore(db))
+            found = build_rows(store, scenarios or None)
+            for name in sorted({row.scenario for row in found}):
+                if name in source:
+                    raise VbenchError(f"scenario {name!r} has runs in both {source[name][0]} "
+                                      f"and {db}; pass one of them")
+                source[name] = (db, store)
+            rows += found
         if not rows:
-            raise VbenchError(f"{db}: no finished runs"
+            raise VbenchError(f"{', '.join(dbs)}: no finished runs"
                               + (f" of {', '.join(scenarios)}" if scenarios else ""))
-        names = sorted({row.scenario for row in rows})
+        names = sorted(source)
         sections, pages = [], []
         for name in names:
             mine = [row for row in rows if row.scenario == name]
@@ -47,6 +64,7 @@ def _write(db: str, scenarios: tuple[str, ...], folder: Path, figures: bool) -> 
             pages.append(html_table(mine, name))
             (folder / f"{name}.csv").write_text(csv_text(mine), encoding="utf-8")
             if figures:
+                store = source[name][1]
                 runs = store.runs(scenario=name, status="finished")
                 ame_curves(store, runs, folder / f"{name}_ame.png", f"{name}: AME in training")
                 error_boxes(store, runs, folder / f"{name}_test.png", f"{name}: greedy test")
