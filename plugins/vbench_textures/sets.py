@@ -20,6 +20,12 @@ from vbench.api import ComponentError, Texture, TextureSet, central_square, to_g
 #: The four flower images added to the 20 campus images to make the paper's 24.
 FLOWER_IMAGES = ("flowers1.png", "flowers2.png", "flowers3.png", "flowers8.png")
 
+#: The five campus photographs on which the control AEC fails most often (14-22% of their
+#: training stimuli end more than 1 deg off, against 2.5-8.5% for the others): facades
+#: with periodic windows and columns, and dark foliage.
+HARD_CAMPUS_IMAGES = ("P1070493.png", "P1070494.png", "P1070496.png", "P1070498.png",
+                      "P1070515.png")
+
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp")
 
 
@@ -58,6 +64,18 @@ def natural_set(argument: str | None = None) -> TextureSet:
     paths = sorted((root / "campus").glob("*.png")) + [root / name for name in FLOWER_IMAGES]
     return TextureSet("natural", _load_files(tuple(paths), "mvtb"),
                       source="mvtb-data: images/campus/*.png + 4 of images/flowers*.png")
+
+
+def natural_textured_set(argument: str | None = None) -> TextureSet:
+    """``natural`` without the five campus photographs the AEC finds hardest (19)."""
+    _no_argument("natural-textured", argument)
+    root = _mvtb_images()
+    campus = sorted(p for p in (root / "campus").glob("*.png")
+                    if p.name not in HARD_CAMPUS_IMAGES)
+    paths = campus + [root / name for name in FLOWER_IMAGES]
+    return TextureSet("natural-textured", _load_files(tuple(paths), "mvtb"),
+                      source="mvtb-data: images/campus/*.png but "
+                             f"{', '.join(HARD_CAMPUS_IMAGES)} + 4 of images/flowers*.png")
 
 
 def natural_holdout_set(argument: str | None = None) -> TextureSet:

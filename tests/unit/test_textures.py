@@ -9,7 +9,8 @@ import pytest
 from PIL import Image
 
 from vbench.api import ComponentError, TextureSet
-from vbench_textures import folder_set
+from vbench_textures import folder_set, natural_textured_set
+from vbench_textures.sets import HARD_CAMPUS_IMAGES
 
 
 def test_training_and_test_sets_are_disjoint_natural_images(natural: TextureSet,
@@ -45,3 +46,13 @@ def test_folder_errors(tmp_path: Path) -> None:
     (tmp_path / "broken.png").write_bytes(b"not a png")
     with pytest.raises(ComponentError, match=r"cannot read texture image .*broken\.png"):
         folder_set(str(tmp_path))
+
+
+def test_the_textured_set_is_natural_without_the_hard_five(natural: TextureSet) -> None:
+    textured = natural_textured_set()
+    assert len(textured) == 19
+    names = [t.name.rsplit("/", 1)[-1] for t in natural.textures]
+    kept = [t.name.rsplit("/", 1)[-1] for t in textured.textures]
+    assert kept == [name for name in names if name not in HARD_CAMPUS_IMAGES]
+    with pytest.raises(ComponentError, match="takes no argument"):
+        natural_textured_set("x")
