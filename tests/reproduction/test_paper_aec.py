@@ -74,3 +74,29 @@ def test_pan_is_compensated(pan: dict[str, list[dict[str, float]]], level: str) 
     for metric in ("test_median", "tail_median"):
         assert abs(median(pan[level], metric) - median(pan["pan0"], metric)) <= 0.1, metric
     assert median(pan[level], "tail_mean") - median(pan["pan0"], "tail_mean") <= 0.3
+
+
+@pytest.fixture(scope="module")
+def textured(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, float]]]:
+    runs = run("textured_pan_sweep", tmp_path_factory.mktemp("textured"))
+    assert sorted(runs) == ["pan0", "pan2", "pan4"]
+    return runs
+
+
+def mean(runs: list[dict[str, float]], metric: str) -> float:
+    return float(statistics.fmean(m[metric] for m in runs))
+
+
+def test_textured_control_meets_the_paper(textured: dict[str, list[dict[str, float]]]) -> None:
+    """Without the five hardest campus images, the issue's targets on the mean over seeds:
+    end AME <= 0.3 deg (paper ~0.2), test median <= 0.2 (paper 0.15)."""
+    assert mean(textured["pan0"], "ame_final") <= 0.3
+    assert mean(textured["pan0"], "test_median") <= 0.2
+
+
+@pytest.mark.parametrize("level", ["pan2", "pan4"])
+def test_textured_pan_is_compensated(textured: dict[str, list[dict[str, float]]],
+                                     level: str) -> None:
+    """Paper: AME under pan ~ control; the issue: within 0.1 deg of it."""
+    assert abs(mean(textured[level], "ame_final") - mean(textured["pan0"], "ame_final")) \
+        <= 0.1
