@@ -1,7 +1,8 @@
 """The paper's AEC numbers, by training for real: 5 seeds x 100,000 iterations a condition.
 
-Long (about 5 minutes for the control and 15 for the pan sweep on 2 cores); run with
-``pytest -m reproduction`` (CI runs them after the main suite). Statistics are medians
+Long (about 5 minutes for the control, 15 for the pan sweep and 15 for the pan sweep on
+``natural-textured``, on 2 cores); run with ``pytest -m reproduction`` (CI runs them after
+the main suite). Statistics are medians
 over the 5 seeds: one seed in five may fall into the biased basin the notes describe.
 
 Where this reproduction meets the paper the thresholds are the issue's targets (test
@@ -9,7 +10,8 @@ median <= 0.2 deg, pan compensated in the typical error). Where it does not, the
 what it measures (with room for another machine's trajectories), with the paper's value
 beside: the end-of-training AME (paper ~0.2 deg; here a median of 0.28 and a mean of 0.9
 over 5 seeds, a heavy tail of 3-5% failed stimuli), and the mean error under pan, which
-grows with the pan while the median does not.
+grows with the pan while the median does not. Trained without the five images that make
+most of that tail (``natural-textured``) it meets the issue's targets on the means.
 """
 
 from __future__ import annotations
