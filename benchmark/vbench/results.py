@@ -103,22 +103,30 @@ class ResultStore:
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self._db = sqlite3.connect(self.path)
+        except (sqlite3.DatabaseError, OSError) as exc:
+            raise VbenchError(f"{self.path}: cannot open results database ({exc})") from None
+        try:
             self._db.execute("PRAGMA journal_mode=WAL")
             self._db.execute("PRAGMA foreign_keys=ON")
             self._db.executescript(SCHEMA)
             self._check_version()
         except sqlite3.DatabaseError as exc:
+            self._db.close()
             raise VbenchError(f"{self.path}: not a usable vbench results database ({exc})") \
                 from None
-        except OSError as exc:
-            raise VbenchError(f"{self.path}: cannot open results database ({exc})") from None
+        except BaseException:
+            self._db.close()
+            raise
 
     def _check_version(self) -> None:
-        # Another process may be creating the same file: insert only if absent, then read.
-        with self._db:
-            self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema', ?)",
-                             (str(SCHEMA_VERSION),))
-        (version,) = self._db.execute("SELECT value FROM meta WHERE key = 'schema'").fetchone()
+        query = "SELECT value FROM meta WHERE key = 'schema'"
+        row = self._db.execute(query).fetchone()
+        if row is None:  # a new file, which another process may be creating too
+            with self._db:
+                self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema', ?)",
+                                 (str(SCHEMA_VERSION),))
+            row = self._db.execute(query).fetchone()
+        version = row[0]
         if int(version) != SCHEMA_VERSION:
             raise VbenchError(f"{self.path}: results schema {version}, this vbench reads "
                               f"{SCHEMA_VERSION}")

@@ -70,8 +70,12 @@ def natural_textured_set(argument: str | None = None) -> TextureSet:
     """``natural`` without the five campus photographs the AEC finds hardest (19)."""
     _no_argument("natural-textured", argument)
     root = _mvtb_images()
-    campus = sorted(p for p in (root / "campus").glob("*.png")
-                    if p.name not in HARD_CAMPUS_IMAGES)
+    everything = sorted((root / "campus").glob("*.png"))
+    missing = set(HARD_CAMPUS_IMAGES) - {p.name for p in everything}
+    if missing:
+        raise ComponentError(f"texture set 'natural-textured': mvtb-data has no "
+                             f"{', '.join(sorted(missing))} to leave out")
+    campus = [p for p in everything if p.name not in HARD_CAMPUS_IMAGES]
     paths = campus + [root / name for name in FLOWER_IMAGES]
     return TextureSet("natural-textured", _load_files(tuple(paths), "mvtb"),
                       source="mvtb-data: images/campus/*.png but "

@@ -104,7 +104,8 @@ def test_leaderboard_of_several_databases(tmp_path: Path,
     table = (out / "README.md").read_text()
     assert "## other" in table and "## smoke" in table
     assert (out / "other.csv").exists() and (out / "smoke.csv").exists()
-    assert main(["leaderboard", "--db", first, "--db", first, "--out", str(out)]) == 0
+    same = f"{tmp_path}/./a.db"  # the same file, spelled otherwise
+    assert main(["leaderboard", "--db", first, "--db", same, "--out", str(out)]) == 0
     assert main(["run", smoke, "--db", second]) == 0
     assert main(["leaderboard", "--db", first, "--db", second, "--out", str(out)]) == 2
     assert f"scenario 'smoke' has runs in both {first} and {second}" in capsys.readouterr().err

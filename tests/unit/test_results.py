@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from vbench.errors import VbenchError
-from vbench.results import ResultStore
+from vbench.results import SCHEMA_VERSION, ResultStore
 from vbench.scenario import Job
 
 
@@ -89,12 +89,12 @@ def test_a_failed_attempt_drops_what_an_earlier_one_left(tmp_path: Path) -> None
         assert store.series_names(run_id) == [] and list(store.artifact_names(run_id)) == []
 
 
-
 def test_a_database_another_process_is_creating_opens(tmp_path: Path,
                                                       monkeypatch: pytest.MonkeyPatch) -> None:
     """Two processes create one file: the other writes the schema row just before we do."""
     path = tmp_path / "r.db"
     connect = sqlite3.connect
+    raced = []
 
     def racing_connect(*args: Any, **kwargs: Any) -> sqlite3.Connection:
         connection = connect(*args, **kwargs)
@@ -102,7 +102,9 @@ def test_a_database_another_process_is_creating_opens(tmp_path: Path,
         def before(statement: str) -> None:
             if statement.lstrip().upper().startswith("INSERT") and "meta" in statement:
                 with connect(path) as other:
-                    other.execute("INSERT OR IGNORE INTO meta VALUES ('schema', '2')")
+                    other.execute("INSERT INTO meta VALUES ('schema', ?)",
+                                  (str(SCHEMA_VERSION),))
+                raced.append(statement)
 
         connection.set_trace_callback(before)
         return connection
@@ -110,5 +112,17 @@ def test_a_database_another_process_is_creating_opens(tmp_path: Path,
     monkeypatch.setattr(sqlite3, "connect", racing_connect)
     ResultStore(path).close()
     monkeypatch.undo()
+    assert len(raced) == 1  # the other insert did happen, first (sqlite hides its errors)
     with ResultStore(path) as store:
         assert store.finished_keys() == set()
+
+
+def test_opening_an_existing_database_writes_nothing(tmp_path: Path) -> None:
+    """Readers (results, leaderboard) must not wait for a running writer's lock."""
+    path = tmp_path / "r.db"
+    ResultStore(path).close()
+    statements: list[str] = []
+    with ResultStore(path) as store:
+        store._db.set_trace_callback(statements.append)
+        store._check_version()
+    assert statements and not any(s.lstrip().upper().startswith("INSERT") for s in statements)

@@ -27,6 +27,10 @@ from vbench.results import ResultStore
 def leaderboard(dbs: tuple[str, ...], scenarios: tuple[str, ...], out: str,
                 figures: bool) -> int:
     """Tables (mean and 95% bootstrap CI over seeds) and figures, one set per scenario."""
+    unique: dict[Path, str] = {}
+    for db in dbs:
+        unique.setdefault(Path(db).resolve(), db)  # a file named twice is read once
+    dbs = tuple(unique.values())
     for db in dbs:
         if not Path(db).exists():
             raise VbenchError(f"{db}: no results database (run a scenario first, or pass --db)")
@@ -44,7 +48,7 @@ def _write(dbs: tuple[str, ...], scenarios: tuple[str, ...], folder: Path,
     with ExitStack() as stack:
         rows: list[Row] = []
         source: dict[str, tuple[str, ResultStore]] = {}
-        for db in dict.fromkeys(dbs):
+        for db in dbs:
             store = stack.enter_context(ResultStore(db))
             found = build_rows(store, scenarios or None)
             for name in sorted({row.scenario for row in found}):
