@@ -21,6 +21,7 @@ from vbench_aec.coder import SparseCoder
 from vbench_aec.figures import write_bases_image
 from vbench_aec.params import AECParams
 from vbench_aec.patches import Scale
+from vbench_aec.tuning import write_tuning
 
 STATE_VERSION = 1
 
@@ -153,8 +154,9 @@ class AEC(Controller):
         learner.forget()
 
     def artifacts(self, directory: Path) -> Sequence[Path]:
+        """``bases.png`` (every basis) and ``bases_tuning.{png,json}`` (what they encode)."""
+        dictionaries = [(scale.name, coder.dictionary) for scale, coder in
+                        zip(self.scales, self.coders, strict=True)]
         path = directory / "bases.png"
-        write_bases_image(path, [(scale.name, coder.dictionary) for scale, coder in
-                                 zip(self.scales, self.coders, strict=True)],
-                          self.params.patch_size)
-        return [path]
+        write_bases_image(path, dictionaries, self.params.patch_size)
+        return [path, *write_tuning(directory, dictionaries, self.params.patch_size)]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +33,8 @@ name = "aec"
 
 @pytest.mark.slow
 def test_a_short_training_run_verges_far_better_than_random(tmp_path: Path) -> None:
-    """20,000 iterations, two seeds: the AME falls far below the random policy's (~7.5).
+    """20,000 iterations, two seeds: the AME falls far below the random policy's (~7.5),
+    and the bases have turned binocular, oriented, some shifted between the eyes.
 
     This early a seed may still sit in the biased basin of the notes (verging ~2.5 deg
     short, with a coarse dictionary tuned to it), so the greedy test on held-out textures
@@ -49,10 +51,15 @@ def test_a_short_training_run_verges_far_better_than_random(tmp_path: Path) -> N
     assert len(runs) == 2
     assert all(float(np.mean(errors)) < 3.0 for errors in late)  # exploring, yet far below 7.5
     assert min(r.metrics["test_median"] for r in runs) < 1.0  # greedy, held-out textures
-    assert {"bases.png", "controller_state"} <= names
-    folder = tmp_path / "artifacts" / "aec_short" / "default" / "aec" / "seed0"
-    with Image.open(folder / "bases.png") as image:
-        assert image.width > 400
+    assert {"bases.png", "bases_tuning.png", "bases_tuning.json", "controller_state"} <= names
+    for seed in (0, 1):
+        folder = tmp_path / "artifacts" / "aec_short" / "default" / "aec" / f"seed{seed}"
+        with Image.open(folder / "bases.png") as image:
+            assert image.width > 400
+        # random initial bases: matched, oriented and shifted all ~0 (tests/unit/aec)
+        tuning = json.loads((folder / "bases_tuning.json").read_text())
+        assert tuning["coarse"]["matched"] > 0.4
+        assert tuning["fine"]["oriented"] > 0.3 and tuning["fine"]["shifted"] > 0.05
 
 
 @pytest.mark.slow

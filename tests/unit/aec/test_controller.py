@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -128,7 +129,11 @@ def test_frozen_bases_and_testing_leave_what_they_should(natural) -> None:  # ty
 
 def test_the_bases_image_shows_both_scales(tmp_path: Path) -> None:
     aec = AEC(AECParams(), context(7))
-    (path,) = aec.artifacts(tmp_path)
+    path, tuning_figure, tuning_data = aec.artifacts(tmp_path)
+    assert tuning_figure.name == "bases_tuning.png" and tuning_figure.stat().st_size > 0
+    summary = json.loads(tuning_data.read_text())
+    assert set(summary) == {"coarse", "fine"}
+    assert summary["fine"]["bases"] == 288 and summary["fine"]["matched"] == 0.0  # noise
     with Image.open(path) as image:
         assert image.width > 2 * image.height / 2 and image.mode == "L"
         pixels = np.asarray(image)

@@ -1,0 +1,81 @@
+"""Basis tuning: ocular balance, interocular match and disparity, orientation."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vbench_aec.tuning import basis_tuning, write_tuning
+
+PATCH = 8
+
+
+def gabor(shift: float = 0.0, stripes_deg: float = 90.0, period: float = 4.0) -> np.ndarray:
+    """An 8x8 Gabor whose stripes run at ``stripes_deg`` (90: vertical), moved right by shift."""
+    y, x = np.mgrid[0:PATCH, 0:PATCH].astype(float)
+    x = x - 3.5 - shift
+    y = y - 3.5
+    normal = np.radians(stripes_deg - 90.0)  # the direction across the stripes
+    across = x * np.cos(normal) + y * np.sin(normal)
+    return np.exp(-(x ** 2 + y ** 2) / 8.0) * np.cos(2.0 * np.pi * across / period)
+
+
+def stereo(left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    basis = np.concatenate([left.ravel(), right.ravel()])
+    return basis / np.linalg.norm(basis)
+
+
+@pytest.mark.parametrize("shift", [-2.0, -1.0, 0.0, 1.0, 2.0, 3.0])
+def test_a_shifted_pair_shows_its_disparity(shift: float) -> None:
+    tuning = basis_tuning(stereo(gabor(), gabor(shift))[None], PATCH)
+    assert tuning.disparity_px[0] == pytest.approx(shift, abs=0.1)
+    assert tuning.match[0] > 0.99 and abs(tuning.balance[0]) < 0.2  # the shift crops it
+    assert bool(tuning.matched[0]) and bool(tuning.shifted[0]) == (abs(shift) >= 1)
+
+
+def test_sub_pixel_shifts_are_refined() -> None:
+    tuning = basis_tuning(stereo(gabor(period=6.0), gabor(0.5, period=6.0))[None], PATCH)
+    assert 0.2 < tuning.disparity_px[0] < 0.8
+
+
+@pytest.mark.parametrize("stripes", [0.0, 45.0, 90.0, 135.0])
+def test_orientation_is_that_of_the_stripes(stripes: float) -> None:
+    tuning = basis_tuning(stereo(gabor(stripes_deg=stripes), gabor(stripes_deg=stripes))[None],
+                          PATCH)
+    difference = (tuning.orientation_deg[0] - stripes + 90.0) % 180.0 - 90.0
+    assert abs(difference) < 5.0
+    assert tuning.coherence[0] > 0.6
+
+
+def test_one_eyed_bases_are_not_binocular() -> None:
+    flat = np.zeros((PATCH, PATCH))
+    tuning = basis_tuning(np.stack([stereo(gabor(), flat), stereo(flat, gabor())]), PATCH)
+    np.testing.assert_allclose(tuning.balance, [-1.0, 1.0])
+    assert not tuning.binocular.any() and not tuning.matched.any()
+
+
+def test_noise_is_neither_matched_nor_oriented() -> None:
+    rng = np.random.default_rng(0)
+    noise = rng.uniform(-0.5, 0.5, (288, 2 * PATCH * PATCH))
+    summary = basis_tuning(noise, PATCH).summary()
+    assert summary["binocular"] > 0.9  # balanced energy alone says little
+    assert summary["matched"] < 0.02 and summary["oriented"] < 0.05
+
+
+def test_bad_shapes_are_refused() -> None:
+    with pytest.raises(ValueError, match="rows of 128 values"):
+        basis_tuning(np.zeros((3, 100)), PATCH)
+    with pytest.raises(ValueError, match="max_shift"):
+        basis_tuning(np.zeros((3, 128)), PATCH, max_shift=7)
+
+
+def test_the_summary_and_figure_are_written(tmp_path: Path) -> None:
+    bases = np.stack([stereo(gabor(), gabor(s)) for s in (-2.0, 0.0, 1.0, 2.0)])
+    figure, data = write_tuning(tmp_path, [("fine", bases)], PATCH)
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = json.loads(data.read_text())["fine"]
+    assert summary["matched"] == 1.0 and summary["shifted"] == 0.75
+    assert summary["disparity_abs_max_px"] == pytest.approx(2.0, abs=0.1)
