@@ -17,6 +17,7 @@ most of that tail (``natural-textured``) it meets the issue's targets on the mea
 
 from __future__ import annotations
 
+import json
 import statistics
 from pathlib import Path
 
@@ -45,8 +46,13 @@ def median(runs: list[dict[str, float]], metric: str) -> float:
 
 
 @pytest.fixture(scope="module")
-def control(tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, float]]:
-    (runs,) = run("control", tmp_path_factory.mktemp("control")).values()
+def control_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("control")
+
+
+@pytest.fixture(scope="module")
+def control(control_folder: Path) -> list[dict[str, float]]:
+    (runs,) = run("control", control_folder).values()
     assert len(runs) == 5
     return runs
 
@@ -61,6 +67,18 @@ def test_control_training_error(control: list[dict[str, float]]) -> None:
     assert median(control, "tail_median") <= 0.2
     assert median(control, "tail_mean") <= 0.6
     assert median(control, "ame_final") <= 0.8
+
+
+def test_control_bases_are_binocular_oriented_and_some_shifted(
+        control: list[dict[str, float]], control_folder: Path) -> None:
+    """Fig. 6: binocular, oriented bases, some with a left/right shift (README table)."""
+    files = sorted((control_folder / "artifacts" / "control" / "default" / "aec").glob(
+        "seed*/bases_tuning.json"))
+    assert len(files) == len(control) == 5
+    for path in files:
+        for scale in json.loads(path.read_text()).values():  # random bases: 0, 0, 0
+            assert scale["matched"] >= 0.5 and scale["oriented"] >= 0.5
+            assert scale["shifted"] >= 0.1
 
 
 @pytest.fixture(scope="module")
