@@ -23,10 +23,16 @@ def _groups(runs: Sequence[RunRow]) -> dict[str, list[RunRow]]:
             for _, condition, controller, members in group_runs(runs)}
 
 
-def ame_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: str) -> None:
-    """AME against training iterations: mean over seeds, shaded one standard deviation."""
+def ame_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: str) -> bool:
+    """AME against training iterations: mean over seeds, shaded one standard deviation.
+
+    Returns False, drawing nothing, if no run trained.
+    """
+    trained = [run for run in runs if run.config["protocol"]["train"].get("enabled", True)]
+    if not trained:
+        return False
     figure, axes = plt.subplots(figsize=(8, 4.5))
-    for label, group in _groups(runs).items():
+    for label, group in _groups(trained).items():
         protocol = group[0].config["protocol"]["train"]  # one configuration per group
         period = protocol["stimulus_period"]
         curves = [training_curve(store.series(run.id, "train/error"), period,
@@ -47,6 +53,7 @@ def ame_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: st
     figure.tight_layout()
     figure.savefig(path, dpi=120)
     plt.close(figure)
+    return True
 
 
 def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: str) -> None:

@@ -103,21 +103,24 @@ def run_job(job: Job, reporter: JobReporter | None = None,
     parts = build_components(config, registry, seeds.controller)
     backend, eyes, controller = parts.backend, parts.eyes, parts.controller
     try:
-        train_set = load_texture_set(registry, config["textures"]["train"])
-        train_schedule = make_schedule(train_config, len(train_set),
-                                       np.random.default_rng(seeds.schedule))
-
         def progress(phase: str) -> Any:
             return None if reporter is None else (lambda d, t: reporter(phase, d, t))
 
-        train_started = time.perf_counter()
-        train = run_phase(backend, eyes, controller, train_set, train_schedule, training=True,
-                          progress=progress("train"))
-        train_seconds = time.perf_counter() - train_started
-        metrics = _train_metrics(train, train_config)
-        timing = {"train_s": train_seconds,
-                  "train_iterations_per_s": train_config.iterations / max(train_seconds, 1e-9)}
-        series = _series("train", train)
+        metrics: dict[str, float] = {}
+        series: dict[str, np.ndarray] = {}
+        timing: dict[str, float] = {}
+        if train_config.enabled:
+            train_set = load_texture_set(registry, config["textures"]["train"])
+            train_schedule = make_schedule(train_config, len(train_set),
+                                           np.random.default_rng(seeds.schedule))
+            train_started = time.perf_counter()
+            train = run_phase(backend, eyes, controller, train_set, train_schedule,
+                              training=True, progress=progress("train"))
+            train_seconds = time.perf_counter() - train_started
+            metrics.update(_train_metrics(train, train_config))
+            timing = {"train_s": train_seconds, "train_iterations_per_s":
+                      train_config.iterations / max(train_seconds, 1e-9)}
+            series.update(_series("train", train))
         if test_config.enabled:
             test_set = load_texture_set(registry, config["textures"]["test"])
             test_schedule = make_schedule(test_config, len(test_set),

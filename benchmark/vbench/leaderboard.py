@@ -76,6 +76,8 @@ class Row:
 def checkpoint_values(store: ResultStore, run: RunRow) -> dict[str, float]:
     """The AME curve of a run at the checkpoints its length reaches."""
     protocol = run.config["protocol"]["train"]
+    if not protocol.get("enabled", True):  # a test-only run
+        return {}
     period = protocol["stimulus_period"]
     curve = training_curve(store.series(run.id, "train/error"), period, protocol["ame_window"])
     values = {}

@@ -79,6 +79,8 @@ class PhaseConfig(StrictModel):
 class TrainConfig(PhaseConfig):
     """Online learning (MODEL.md's schedule), scored by the AME of eq. 8."""
 
+    enabled: bool = Field(True, description="train before the test (false: only test, e.g. "
+                                            "a controller started from a stored state)")
     iterations: int = Field(100_000, ge=1, le=100_000_000)
     texture_period: int = Field(10, ge=1)
     ame_window: int = Field(500, ge=1, description="AME window in iterations (N of eq. 8)")
@@ -104,6 +106,12 @@ class EvalConfig(PhaseConfig):
 class ProtocolConfig(StrictModel):
     train: TrainConfig = Field(default_factory=TrainConfig)
     test: EvalConfig = Field(default_factory=EvalConfig)
+
+    @model_validator(mode="after")
+    def _check_something_runs(self) -> ProtocolConfig:
+        if not (self.train.enabled or self.test.enabled):
+            raise ValueError("train.enabled and test.enabled are both false: nothing to run")
+        return self
 
 
 class ScenarioHeader(StrictModel):

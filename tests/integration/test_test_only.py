@@ -1,0 +1,97 @@
+"""Test a stored state later: a test-only run (``protocol.train.enabled = false``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from support import write_scenario
+
+from vbench.cli import main
+from vbench.results import ResultStore
+
+TRAIN = """
+[scenario]
+name = "learn"
+seeds = 2
+seed = 11
+
+[protocol.train]
+iterations = 1500
+
+[protocol.test]
+iterations = 400
+
+[[controllers]]
+name = "aec"
+"""
+
+RETEST = """
+[scenario]
+name = "retest"
+seeds = 2
+seed = 11
+
+[protocol.train]
+enabled = false
+
+[protocol.test]
+iterations = 400
+
+[[controllers]]
+name = "aec"
+params = {{ init_state = "{folder}/artifacts/learn/default/aec/seed{{seed}}/controller_state" }}
+
+[[conditions]]
+id = "default"
+
+[[conditions]]
+id = "tilt2"
+perturbations = [{{ name = "tilt", params = {{ angle = 2.0 }} }}]
+"""
+
+
+@pytest.mark.slow
+def test_a_stored_state_is_tested_again_without_training(tmp_path: Path) -> None:
+    db = tmp_path / "r.db"
+    learn = write_scenario(tmp_path, TRAIN, "learn.toml")
+    retest = write_scenario(tmp_path, RETEST.format(folder=tmp_path), "retest.toml")
+    assert main(["run", str(learn), "--db", str(db), "--jobs", "2", "--no-progress"]) == 0
+    assert main(["run", str(retest), "--db", str(db), "--no-progress"]) == 0
+    with ResultStore(db) as store:
+        learned = {r.seed_index: r for r in store.runs(scenario="learn")}
+        retested = {(r.condition, r.seed_index): r for r in store.runs(scenario="retest")}
+        assert len(retested) == 4 and all(r.status == "finished" for r in retested.values())
+        for seed, run in learned.items():
+            again = retested[("default", seed)]
+            # the same seed, so the same test sequence: the same errors, bit for bit
+            assert store.series(again.id, "test/error").tobytes() == \
+                store.series(run.id, "test/error").tobytes()
+            assert again.metrics["test_median"] == run.metrics["test_median"]
+            assert not any(name.startswith("train/") for name in store.series_names(again.id))
+            assert "ame_final" not in again.metrics
+            tilted = retested[("tilt2", seed)]
+            assert not np.array_equal(store.series(tilted.id, "test/error"),
+                                      store.series(again.id, "test/error"))
+    out = tmp_path / "board"
+    assert main(["leaderboard", "--db", str(db), "--scenario", "retest", "--out", str(out)]) == 0
+    (header,) = [line for line in (out / "README.md").read_text().splitlines()
+                 if line.startswith("| condition")]
+    assert "test_median" in header and "ame_" not in header and "tail_" not in header
+    assert (out / "retest_test.png").exists() and not (out / "retest_ame.png").exists()
+
+
+def test_a_protocol_that_runs_nothing_is_refused(tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    path = write_scenario(tmp_path, """
+        [protocol.train]
+        enabled = false
+        [protocol.test]
+        enabled = false
+        [[controllers]]
+        name = "random"
+        """)
+    assert main(["validate", str(path)]) == 2
+    error = capsys.readouterr().err
+    assert "protocol" in error and "nothing to run" in error and str(path) in error
