@@ -184,6 +184,10 @@ class Perturbation(ABC):
         return x, y
 
 
+#: The prefix under which a run's metrics keep its controller's :meth:`Controller.summary`.
+LEARNED_PREFIX = "learned/"
+
+
 class Controller(ABC):
     """A vergence controller: sees a :class:`StereoFrame`, returns a vergence change.
 
@@ -226,6 +230,12 @@ class Controller(ABC):
     def artifacts(self, directory: Path) -> Sequence[Path]:
         """Write figures or files about what it learned into ``directory``; return their paths."""
         return ()
+
+    def summary(self) -> Mapping[str, float]:
+        """Scalars about what it learned, taken at the end of the run (e.g. the share of an
+        AEC's bases that are binocular); stored with the run's metrics as ``learned/<name>``
+        and tabled by the leaderboard beside the scores."""
+        return {}
 
 
 @dataclass(frozen=True)

@@ -56,8 +56,11 @@ def ame_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: st
     return True
 
 
-def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: str) -> None:
-    """Box plots of the greedy test's vergence errors (all seeds pooled), as Fig. 5."""
+def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: str) -> bool:
+    """Box plots of the greedy test's vergence errors (all seeds pooled), as Fig. 5.
+
+    Returns False, drawing nothing, if no run was tested.
+    """
     labels, data = [], []
     for label, group in _groups(runs).items():
         errors = []
@@ -69,7 +72,7 @@ def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: s
             labels.append(label)
             data.append(np.concatenate(errors))
     if not data:
-        return
+        return False
     figure, axes = plt.subplots(figsize=(min(16.0, max(4.0, 0.6 * len(data) + 2)), 4.5))
     axes.boxplot(data, showfliers=False, whis=1.5)
     axes.set_xticks(range(1, len(labels) + 1), labels, rotation=30, ha="right", fontsize=7)
@@ -79,6 +82,7 @@ def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: s
     figure.tight_layout()
     figure.savefig(path, dpi=120)
     plt.close(figure)
+    return True
 
 
 #: Series every run has; the rest of ``train/*`` are the controllers' own diagnostics.

@@ -21,7 +21,15 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from vbench.api import Backend, Controller, ControllerContext, JobOutcome, JobReporter
+from vbench.api import (
+    LEARNED_PREFIX,
+    Backend,
+    ComponentError,
+    Controller,
+    ControllerContext,
+    JobOutcome,
+    JobReporter,
+)
 from vbench.metrics import evaluation_metrics, training_metrics
 from vbench.observation import Eyes, ScheduledPerturbation
 from vbench.plugins import Registry, default_registry
@@ -131,6 +139,7 @@ def run_job(job: Job, reporter: JobReporter | None = None,
             metrics["test_median_raw"] = evaluation_metrics(
                 test.raw_errors, test_config.stimulus_period)["test_median"]
             series.update(_series("test", test))
+        metrics.update(learned_metrics(controller))
         artifacts = _artifacts(controller)
     finally:
         backend.close()
@@ -151,6 +160,18 @@ def _series(phase: str, record: PhaseRecord) -> dict[str, np.ndarray]:
     series = {f"{phase}/error": record.errors, f"{phase}/error_raw": record.raw_errors}
     series.update({f"{phase}/{name}": values for name, values in record.diagnostics.items()})
     return series
+
+
+def learned_metrics(controller: Controller) -> dict[str, float]:
+    """The controller's summary as run metrics (``learned/<name>``), checked to be numbers."""
+    out = {}
+    for name, value in controller.summary().items():
+        try:
+            out[f"{LEARNED_PREFIX}{name}"] = float(value)
+        except (TypeError, ValueError):
+            raise ComponentError(f"{type(controller).__name__}.summary(): {name!r} is not a "
+                                 f"number ({value!r})") from None
+    return out
 
 
 def _artifacts(controller: Controller) -> dict[str, bytes]:

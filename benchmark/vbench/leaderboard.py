@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vbench.api import LEARNED_PREFIX
 from vbench.metrics import training_curve
 from vbench.results import ResultStore, RunRow
 from vbench.scenario import job_key
@@ -69,6 +70,7 @@ class Row:
     backend: str
     seeds: list[int]
     cells: dict[str, Estimate] = field(default_factory=dict)
+    learned: dict[str, Estimate] = field(default_factory=dict)
     versions: set[str] = field(default_factory=set)
     revisions: set[str] = field(default_factory=set)
 
@@ -129,6 +131,10 @@ def build_rows(store: ResultStore, scenarios: Iterable[str] | None = None) -> li
         per_run = [dict(r.metrics, **checkpoint_values(store, r)) for r in runs]
         for name in (*[f"ame_{c // 1000}k" for c in CHECKPOINTS], *COLUMNS):
             row.cells[name] = bootstrap_mean([m.get(name, float("nan")) for m in per_run])
+        for name in sorted({key for m in per_run for key in m if key.startswith(LEARNED_PREFIX)},
+                           key=natural_key):
+            row.learned[name.removeprefix(LEARNED_PREFIX)] = bootstrap_mean(
+                [m.get(name, float("nan")) for m in per_run])
         for run in runs:
             row.versions.add(", ".join(f"{k} {v}" for k, v in sorted(run.versions.items())
                                        if k in ("python", "numpy")) or "?")
@@ -143,12 +149,42 @@ def table_columns(rows: Sequence[Row]) -> list[str]:
     return [n for n in names if any(row.cells[n].count for row in rows)]
 
 
+def learned_columns(rows: Sequence[Row]) -> list[str]:
+    """The controllers' summary names (``learned/`` dropped) that some row has."""
+    return sorted({name for row in rows for name in row.learned}, key=natural_key)
+
+
+def _learned_markdown(rows: Sequence[Row]) -> list[str]:
+    columns = learned_columns(rows)
+    if not columns:
+        return []
+    lines = ["What the controllers learned (their `summary()`, taken at the end of each run; "
+             "mean over seeds [95% bootstrap CI]):", "",
+             "| condition | controller | " + " | ".join(columns) + " |",
+             "|---|---|" + "---|" * len(columns)]
+    for row in rows:
+        if row.learned:
+            cells = " | ".join(row.learned[c].format() if c in row.learned else "-"
+                               for c in columns)
+            lines.append(f"| {row.condition} | {row.controller} | {cells} |")
+    return [*lines, ""]
+
+
+def _caption(columns: Sequence[str]) -> str:
+    """What the shown columns mean (only those shown)."""
+    notes = ["Mean over seeds [95% bootstrap CI], degrees."]
+    if any(c.startswith("ame_") for c in columns):
+        notes.append("`ame_final`: the last value of the AME curve (eq. 8);")
+    if any(c.startswith("tail_") for c in columns):
+        notes.append("`tail_*`: the last 1,000 training stimuli;")
+    if any(c.startswith("test_") for c in columns):
+        notes.append("`test_*`: the greedy test on held-out textures;")
+    return " ".join(notes).removesuffix(";") + ("." if len(notes) > 1 else "")
+
+
 def markdown(rows: Sequence[Row], title: str) -> str:
     columns = table_columns(rows)
-    lines = [f"## {title}", "",
-             "Mean over seeds [95% bootstrap CI], degrees. `ame_final`: the last value of "
-             "the AME curve (eq. 8); `tail_*`: the last 1,000 training stimuli; `test_*`: "
-             "the greedy test on held-out textures.", "",
+    lines = [f"## {title}", "", _caption(columns), "",
              "| condition | controller | seeds | " + " | ".join(columns) + " |",
              "|---|---|---|" + "---|" * len(columns)]
     for row in rows:
@@ -156,8 +192,10 @@ def markdown(rows: Sequence[Row], title: str) -> str:
         pooled = min((row.cells[c].count for c in columns), default=len(row.seeds))
         seeds = str(len(row.seeds)) if pooled == len(row.seeds) else f"{pooled} of {len(row.seeds)}"
         lines.append(f"| {row.condition} | {row.controller} | {seeds} | {cells} |")
+    lines.append("")
+    lines += _learned_markdown(rows)
     revisions = sorted({r for row in rows for r in row.revisions})
-    lines += ["", f"Backends: {', '.join(sorted({row.backend for row in rows}))}. "
+    lines += [f"Backends: {', '.join(sorted({row.backend for row in rows}))}. "
               f"Git revisions: {', '.join(revisions)}.", ""]
     return "\n".join(lines)
 
@@ -167,14 +205,17 @@ def csv_text(rows: Sequence[Row]) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer)
     header = ["scenario", "condition", "controller", "backend", "seeds"]
-    for name in columns:
+    learned = learned_columns(rows)
+    for name in (*columns, *(f"{LEARNED_PREFIX}{n}" for n in learned)):
         header += [name, f"{name}_low", f"{name}_high"]
     writer.writerow(header)
+    missing = Estimate(float("nan"), float("nan"), float("nan"), 0)
     for row in rows:
         line: list[object] = [row.scenario, row.condition, row.controller, row.backend,
                               len(row.seeds)]
-        for name in columns:
-            cell = row.cells[name]
+        cells = [row.cells[name] for name in columns]
+        cells += [row.learned.get(name, missing) for name in learned]
+        for cell in cells:
             line += [f"{cell.mean:.6g}", f"{cell.low:.6g}", f"{cell.high:.6g}"]
         writer.writerow(line)
     return buffer.getvalue()
@@ -189,5 +230,18 @@ def html_table(rows: Sequence[Row], title: str) -> str:
                          (row.condition, row.controller, len(row.seeds),
                           *(row.cells[c].format() for c in columns))) + "</tr>"
         for row in rows)
-    return (f"<h2>{html.escape(title)}</h2>\n<table>\n<thead><tr>{head}</tr></thead>\n"
+    page = (f"<h2>{html.escape(title)}</h2>\n<table>\n<thead><tr>{head}</tr></thead>\n"
             f"<tbody>{body}</tbody>\n</table>\n")
+    learned = learned_columns(rows)
+    if learned:
+        head = "".join(f"<th>{html.escape(c)}</th>" for c in ("condition", "controller",
+                                                              *learned))
+        body = "".join(
+            "<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in
+                             (row.condition, row.controller,
+                              *(row.learned[c].format() if c in row.learned else "-"
+                                for c in learned))) + "</tr>"
+            for row in rows if row.learned)
+        page += (f"<p>What the controllers learned</p>\n<table>\n<thead><tr>{head}</tr>"
+                 f"</thead>\n<tbody>{body}</tbody>\n</table>\n")
+    return page

@@ -84,6 +84,14 @@ class Scenario:
         return jobs
 
 
+def _protocol_config(protocol: dict[str, Any]) -> dict[str, Any]:
+    """The protocol as a job stores it: ``train.enabled`` only when false, so the jobs
+    stored before that key existed keep their keys (and a rerun resumes them)."""
+    if protocol["train"].get("enabled", True):
+        protocol["train"].pop("enabled", None)
+    return protocol
+
+
 def job_key(config: dict[str, Any]) -> str:
     """A stable hash of a job's resolved config: the identity used to resume."""
     canonical = json.dumps(config, sort_keys=True, separators=(",", ":"))
@@ -291,7 +299,7 @@ def _resolve(document: ScenarioDocument, registry: Registry) -> dict[str, Any]:
                     "params": params("backend", "backend", document.backend.name,
                                      document.backend.params)},
         "textures": document.textures.model_dump(mode="json"),
-        "protocol": document.protocol.model_dump(mode="json"),
+        "protocol": _protocol_config(document.protocol.model_dump(mode="json")),
         "perturbations": [
             {"name": p.name, "onset": p.onset,
              "params": params("perturbation", f"perturbations.{i}", p.name, p.params)}
@@ -303,7 +311,7 @@ def _resolve(document: ScenarioDocument, registry: Registry) -> dict[str, Any]:
     }
     train_iterations = document.protocol.train.iterations
     for index, perturbation in enumerate(document.perturbations):
-        if perturbation.onset >= train_iterations:
+        if document.protocol.train.enabled and perturbation.onset >= train_iterations:
             problems.append(f"perturbations.{index}.onset: {perturbation.onset} is not before "
                             f"the end of training ({train_iterations} iterations)")
     if problems:

@@ -21,9 +21,11 @@ from vbench_aec.coder import SparseCoder
 from vbench_aec.figures import write_bases_image
 from vbench_aec.params import AECParams
 from vbench_aec.patches import Scale
-from vbench_aec.tuning import write_tuning
+from vbench_aec.tuning import basis_tuning, write_tuning
 
 STATE_VERSION = 1
+#: What :meth:`AEC.summary` reports of each scale's basis tuning (vbench_aec.tuning).
+SUMMARY_KEYS = ("binocular", "matched", "oriented", "shifted")
 
 
 class AEC(Controller):
@@ -152,6 +154,15 @@ class AEC(Controller):
         except (KeyError, ValueError) as exc:
             raise ComponentError(f"aec: {path} does not fit these parameters: {exc}") from None
         learner.forget()
+
+    def summary(self) -> Mapping[str, float]:
+        """Per scale, the shares of the bases that are binocular, matched, oriented, shifted."""
+        out = {}
+        for scale, coder in zip(self.scales, self.coders, strict=True):
+            tuning = basis_tuning(coder.dictionary, self.params.patch_size).summary()
+            for key in SUMMARY_KEYS:
+                out[f"{scale.name}_{key}"] = tuning[key]
+        return out
 
     def artifacts(self, directory: Path) -> Sequence[Path]:
         """``bases.png`` (every basis) and ``bases_tuning.{png,json}`` (what they encode)."""

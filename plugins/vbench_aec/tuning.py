@@ -5,14 +5,17 @@ A basis is a 2 p^2 vector [left; right] of two p x p halves. For each basis:
 - ``balance`` = (|R|^2 - |L|^2) / (|L|^2 + |R|^2): -1 left eye only, 0 both alike, +1
   right eye only;
 - ``match`` and ``disparity_px``: the best zero-mean normalised correlation of the right
-  half with the left half shifted horizontally by d (|d| <= ``max_shift``, over the
-  columns both cover), and that d refined by a parabola: right(x) ~ left(x - d), the
-  right half shows the left half's pattern d px further right (pixels of the scale);
-- ``orientation_deg`` and ``coherence``: the orientation of the stripes (0 horizontal,
-  90 vertical) from the structure tensor of both halves' gradients, and how oriented
-  the basis is (0 isotropic, 1 a pure grating).
+  half with the left half shifted horizontally by d (over the columns both cover; |d| <=
+  ``max_shift`` and within half the basis's dominant horizontal period, 0 for horizontal
+  stripes), and that d refined by a parabola: right(x) ~ left(x - d), the right half
+  shows the left half's pattern d px further right (pixels of the scale);
+- ``orientation_deg`` and ``coherence``: the orientation of the stripes from the
+  structure tensor of both halves' gradients, in image coordinates (x right, y down: 0
+  horizontal, 45 running from top left to bottom right, 90 vertical, 135 from bottom
+  left to top right), and how oriented the basis is (0 isotropic, 1 a pure grating).
 
-The summary counts a basis as binocular when |balance| < 0.5 (neither eye has more than
+A basis with no energy has no balance (NaN) and counts as none of these. The summary
+counts a basis as binocular when |balance| < 0.5 (neither eye has more than
 three times the other's energy), matched when binocular with match >= 0.7, oriented when
 coherence >= 0.5, and shifted when matched with |disparity| >= 1 px.
 """
@@ -44,19 +47,23 @@ class BasisTuning:
 
     @property
     def binocular(self) -> np.ndarray:
-        return np.abs(self.balance) < BINOCULAR_BALANCE
+        mask: np.ndarray = np.abs(self.balance) < BINOCULAR_BALANCE
+        return mask
 
     @property
     def matched(self) -> np.ndarray:
-        return self.binocular & (self.match >= MATCHED)
+        mask: np.ndarray = self.binocular & (self.match >= MATCHED)
+        return mask
 
     @property
     def oriented(self) -> np.ndarray:
-        return self.coherence >= ORIENTED
+        mask: np.ndarray = self.coherence >= ORIENTED
+        return mask
 
     @property
     def shifted(self) -> np.ndarray:
-        return self.matched & (np.abs(self.disparity_px) >= SHIFTED_PX)
+        mask: np.ndarray = self.matched & (np.abs(self.disparity_px) >= SHIFTED_PX)
+        return mask
 
     def summary(self) -> dict[str, float]:
         """Fractions of the bases that are binocular, matched, oriented, shifted; spreads."""
@@ -91,8 +98,8 @@ def basis_tuning(dictionary: np.ndarray, patch: int, max_shift: int = 4) -> Basi
     energy_left = (left ** 2).sum(axis=(1, 2))
     energy_right = (right ** 2).sum(axis=(1, 2))
     total = energy_left + energy_right
-    balance = np.divide(energy_right - energy_left, total, out=np.zeros_like(total),
-                        where=total > 0)
+    balance = np.divide(energy_right - energy_left, total,
+                        out=np.full_like(total, np.nan), where=total > 0)  # 0/0: neither
     match, disparity = _interocular_match(left, right, max_shift)
     orientation, coherence = _orientation(left, right)
     return BasisTuning(balance, match, disparity, orientation, coherence)
@@ -100,7 +107,13 @@ def basis_tuning(dictionary: np.ndarray, patch: int, max_shift: int = 4) -> Basi
 
 def _interocular_match(left: np.ndarray, right: np.ndarray,
                        max_shift: int) -> tuple[np.ndarray, np.ndarray]:
-    """Best correlation of right(x) with left(x - d) over d, and the refined best d."""
+    """Best correlation of right(x) with left(x - d) over d, and the refined best d.
+
+    Each shift is scored over the columns both halves cover. A pattern that repeats is
+    matched only within half its dominant horizontal period (the shift of a grating is
+    known modulo its period): |d| <= min(max_shift, period / 2), and d = 0 for a basis
+    with no horizontal variation (horizontal stripes carry no horizontal disparity).
+    """
     patch = left.shape[2]
     shifts = np.arange(-max_shift, max_shift + 1)
     scores = np.empty((left.shape[0], shifts.size))
@@ -110,17 +123,35 @@ def _interocular_match(left: np.ndarray, right: np.ndarray,
         else:
             a, b = left[:, :, -d:], right[:, :, :patch + d]
         scores[:, column] = _correlation(a, b)
+    reach = _half_period(left, right)
+    scores[np.abs(shifts)[None, :] > np.minimum(reach, max_shift)[:, None]] = -np.inf
     best = np.argmax(scores, axis=1)
     match = scores[np.arange(best.size), best]
     disparity = shifts[best].astype(np.float64)
-    inner = (best > 0) & (best < shifts.size - 1)
-    rows = np.flatnonzero(inner)
-    before, at, after = (scores[rows, best[rows] + k] for k in (-1, 0, 1))
+    inner = np.flatnonzero((best > 0) & (best < shifts.size - 1))
+    before, at, after = (scores[inner, best[inner] + k] for k in (-1, 0, 1))
+    fit = np.isfinite(before) & np.isfinite(after)  # neighbours inside the allowed range
+    rows, before, at, after = inner[fit], before[fit], at[fit], after[fit]
     curvature = before - 2.0 * at + after
-    safe = np.where(curvature < 0.0, curvature, -1.0)
-    offset = np.where(curvature < 0.0, 0.5 * (before - after) / safe, 0.0)
-    disparity[rows] += np.clip(offset, -0.5, 0.5)
+    peaked = curvature < 0.0
+    offset = 0.5 * (before[peaked] - after[peaked]) / curvature[peaked]
+    disparity[rows[peaked]] += np.clip(offset, -0.5, 0.5)
     return match, disparity
+
+
+def _half_period(left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """Half the horizontal period (px, rounded down) of each basis's strongest frequency."""
+    patch = left.shape[2]
+    power = (np.abs(np.fft.fft2(left - left.mean(axis=(1, 2), keepdims=True))) ** 2
+             + np.abs(np.fft.fft2(right - right.mean(axis=(1, 2), keepdims=True))) ** 2)
+    power[:, 0, 0] = 0.0
+    peak = np.argmax(power.reshape(power.shape[0], -1), axis=1)
+    column = peak % patch
+    cycles = np.minimum(column, patch - column)  # cycles across the patch, 0 .. patch / 2
+    reach = np.zeros(cycles.shape, dtype=np.int64)
+    varying = cycles > 0
+    reach[varying] = np.floor(patch / (2.0 * cycles[varying])).astype(np.int64)
+    return reach
 
 
 def _correlation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -128,7 +159,8 @@ def _correlation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     b = b - b.mean(axis=(1, 2), keepdims=True)
     norm = np.sqrt((a ** 2).sum(axis=(1, 2)) * (b ** 2).sum(axis=(1, 2)))
     dot = (a * b).sum(axis=(1, 2))
-    return np.divide(dot, norm, out=np.zeros_like(dot), where=norm > 1e-12)
+    correlation: np.ndarray = np.divide(dot, norm, out=np.zeros_like(dot), where=norm > 1e-12)
+    return correlation
 
 
 def _orientation(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -170,7 +202,8 @@ def _plot(path: Path, tunings: Sequence[tuple[str, BasisTuning]]) -> None:
     figure, axes = plt.subplots(len(tunings), 3, figsize=(11, 3.0 * len(tunings)),
                                 squeeze=False)
     for row, (name, tuning) in zip(axes, tunings, strict=True):
-        row[0].hist(tuning.balance, bins=np.linspace(-1, 1, 21), color="0.4")
+        balance = tuning.balance[np.isfinite(tuning.balance)]
+        row[0].hist(balance, bins=np.linspace(-1, 1, 21), color="0.4")
         row[0].set_title(f"{name}: ocular balance", fontsize=10)
         row[0].set_xlabel("-1 left eye only, +1 right eye only")
         row[0].set_ylabel("bases")

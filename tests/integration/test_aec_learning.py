@@ -58,8 +58,11 @@ def test_a_short_training_run_verges_far_better_than_random(tmp_path: Path) -> N
             assert image.width > 400
         # random initial bases: matched, oriented and shifted all ~0 (tests/unit/aec)
         tuning = json.loads((folder / "bases_tuning.json").read_text())
+        metrics = next(r.metrics for r in runs if r.seed_index == seed)
+        assert metrics["learned/fine_matched"] == pytest.approx(tuning["fine"]["matched"],
+                                                                abs=1e-4)
         assert tuning["coarse"]["matched"] > 0.4
-        assert tuning["fine"]["oriented"] > 0.3 and tuning["fine"]["shifted"] > 0.05
+        assert tuning["fine"]["oriented"] > 0.3 and tuning["fine"]["shifted"] > 0.03
 
 
 @pytest.mark.slow

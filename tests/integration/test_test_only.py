@@ -76,9 +76,10 @@ def test_a_stored_state_is_tested_again_without_training(tmp_path: Path) -> None
                                       store.series(again.id, "test/error"))
     out = tmp_path / "board"
     assert main(["leaderboard", "--db", str(db), "--scenario", "retest", "--out", str(out)]) == 0
-    (header,) = [line for line in (out / "README.md").read_text().splitlines()
-                 if line.startswith("| condition")]
-    assert "test_median" in header and "ame_" not in header and "tail_" not in header
+    scores, learned = [line for line in (out / "README.md").read_text().splitlines()
+                       if line.startswith("| condition")]
+    assert "test_median" in scores and "ame_" not in scores and "tail_" not in scores
+    assert "fine_matched" in learned  # the AEC's summary of its (loaded) bases
     assert (out / "retest_test.png").exists() and not (out / "retest_ame.png").exists()
 
 

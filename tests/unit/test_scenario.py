@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import pytest
@@ -267,3 +268,38 @@ def test_the_shipped_scenarios_validate(registry: Registry) -> None:
     assert files
     for path in files:
         assert load_scenario(path, registry).jobs()
+
+
+def test_job_keys_stay_what_stored_runs_were_keyed_by(registry: Registry) -> None:
+    """A job's key is its identity in a results database: if it changes, a rerun trains
+    every stored job again instead of resuming. This is the key control.toml's first job
+    has been stored under (a database written before ``protocol.train.enabled`` existed
+    holds it); a new config key with a default must leave it alone."""
+    from conftest import SCENARIOS
+
+    first = load_scenario(SCENARIOS / "control.toml", registry).jobs()[0]
+    assert first.key == "1856586d889b4455a8aa"
+    assert "enabled" not in first.config["protocol"]["train"]
+    retest = load_scenario(SCENARIOS / "control_under_insults.toml", registry).jobs()[0]
+    assert retest.config["protocol"]["train"]["enabled"] is False
+
+
+def test_a_test_only_scenario_ignores_the_onsets(tmp_path: Path, registry: Registry) -> None:
+    text = """
+        [protocol.train]
+        enabled = {enabled}
+        iterations = 1000
+        [[controllers]]
+        name = "random"
+        [[perturbations]]
+        name = "tilt"
+        params = {{ angle = 2.0 }}
+        onset = 5000
+        """
+    path = tmp_path / "s.toml"
+    path.write_text(textwrap.dedent(text.format(enabled="false")))
+    (job,) = load_scenario(path, registry).jobs()  # in the test every insult is on
+    assert job.config["perturbations"][0]["onset"] == 5000
+    path.write_text(textwrap.dedent(text.format(enabled="true")))
+    with pytest.raises(ScenarioError, match=r"perturbations\.0\.onset: 5000 is not before"):
+        load_scenario(path, registry)

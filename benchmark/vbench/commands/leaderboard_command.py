@@ -70,10 +70,17 @@ def _write(dbs: tuple[str, ...], scenarios: tuple[str, ...], folder: Path,
             if figures:
                 store = source[name][1]
                 runs = store.runs(scenario=name, status="finished")
-                ame_curves(store, runs, folder / f"{name}_ame.png", f"{name}: AME in training")
-                error_boxes(store, runs, folder / f"{name}_test.png", f"{name}: greedy test")
-                diagnostic_curves(store, runs, folder / f"{name}_diagnostics.png",
-                                  f"{name}: controller diagnostics in training")
+                drawn = {
+                    "ame": ame_curves(store, runs, folder / f"{name}_ame.png",
+                                      f"{name}: AME in training"),
+                    "test": error_boxes(store, runs, folder / f"{name}_test.png",
+                                        f"{name}: greedy test"),
+                    "diagnostics": diagnostic_curves(
+                        store, runs, folder / f"{name}_diagnostics.png",
+                        f"{name}: controller diagnostics in training")}
+                for kind, done in drawn.items():
+                    if not done:  # not this time: a figure of an earlier publication goes
+                        (folder / f"{name}_{kind}.png").unlink(missing_ok=True)
         (folder / "README.md").write_text("# vbench leaderboard\n\n" + "\n".join(sections),
                                           encoding="utf-8")
         (folder / "index.html").write_text(

@@ -127,6 +127,14 @@ def test_frozen_bases_and_testing_leave_what_they_should(natural) -> None:  # ty
     assert first == run(tester, stream)  # greedy and frozen: the same actions again
 
 
+def test_the_summary_reports_each_scales_basis_tuning() -> None:
+    summary = AEC(AECParams(), context(7)).summary()
+    assert set(summary) == {f"{scale}_{key}" for scale in ("coarse", "fine")
+                            for key in ("binocular", "matched", "oriented", "shifted")}
+    assert all(0.0 <= value <= 1.0 for value in summary.values())
+    assert summary["fine_matched"] == 0.0 and summary["coarse_oriented"] == 0.0  # noise
+
+
 def test_the_bases_image_shows_both_scales(tmp_path: Path) -> None:
     aec = AEC(AECParams(), context(7))
     path, tuning_figure, tuning_data = aec.artifacts(tmp_path)

@@ -28,10 +28,13 @@ def stereo(left: np.ndarray, right: np.ndarray) -> np.ndarray:
     return basis / np.linalg.norm(basis)
 
 
-@pytest.mark.parametrize("shift", [-2.0, -1.0, 0.0, 1.0, 2.0, 3.0])
-def test_a_shifted_pair_shows_its_disparity(shift: float) -> None:
-    tuning = basis_tuning(stereo(gabor(), gabor(shift))[None], PATCH)
-    assert tuning.disparity_px[0] == pytest.approx(shift, abs=0.1)
+@pytest.mark.parametrize(("shift", "period"), [(-2.0, 4.0), (-1.0, 4.0), (0.0, 4.0), (1.0, 4.0),
+                                             (2.0, 8.0), (3.0, 8.0), (-3.0, 8.0)])
+def test_a_shifted_pair_shows_its_disparity(shift: float, period: float) -> None:
+    """Within half the grating's period (beyond it the shift is ambiguous)."""
+    tuning = basis_tuning(stereo(gabor(period=period), gabor(shift, period=period))[None],
+                          PATCH)
+    assert tuning.disparity_px[0] == pytest.approx(shift, abs=0.2)
     assert tuning.match[0] > 0.99 and abs(tuning.balance[0]) < 0.2  # the shift crops it
     assert bool(tuning.matched[0]) and bool(tuning.shifted[0]) == (abs(shift) >= 1)
 
@@ -48,6 +51,29 @@ def test_orientation_is_that_of_the_stripes(stripes: float) -> None:
     difference = (tuning.orientation_deg[0] - stripes + 90.0) % 180.0 - 90.0
     assert abs(difference) < 5.0
     assert tuning.coherence[0] > 0.6
+
+
+@pytest.mark.parametrize("period", [3.0, 4.0])
+def test_a_fine_grating_seen_alike_is_not_read_one_period_off(period: float) -> None:
+    """A grating repeats within the search range; the uncovered columns decide for d = 0."""
+    x = np.arange(PATCH, dtype=float)
+    grating = np.tile(np.cos(2.0 * np.pi * x / period), (PATCH, 1))
+    noise = np.random.default_rng(1).normal(0.0, 0.1, (20, 2, PATCH, PATCH))
+    bases = np.stack([stereo(grating + n[0], grating + n[1]) for n in noise])
+    tuning = basis_tuning(bases, PATCH)
+    assert np.all(np.abs(tuning.disparity_px) < 0.5) and not tuning.shifted.any()
+
+
+def test_horizontal_stripes_have_no_horizontal_disparity() -> None:
+    stripes = gabor(stripes_deg=0.0)
+    tuning = basis_tuning(stereo(stripes, stripes)[None], PATCH)
+    assert tuning.disparity_px[0] == 0.0 and tuning.match[0] > 0.99
+
+
+def test_an_empty_basis_counts_as_nothing() -> None:
+    tuning = basis_tuning(np.zeros((1, 2 * PATCH * PATCH)), PATCH)
+    assert np.isnan(tuning.balance[0]) and tuning.match[0] == 0.0
+    assert not (tuning.binocular | tuning.matched | tuning.oriented | tuning.shifted).any()
 
 
 def test_one_eyed_bases_are_not_binocular() -> None:
