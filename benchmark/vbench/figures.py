@@ -28,7 +28,7 @@ def ame_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: st
 
     Returns False, drawing nothing, if no run trained.
     """
-    trained = [run for run in runs if run.config["protocol"]["train"].get("enabled", True)]
+    trained = [run for run in runs if run.trained]
     if not trained:
         return False
     figure, axes = plt.subplots(figsize=(8, 4.5))

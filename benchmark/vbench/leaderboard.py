@@ -77,9 +77,9 @@ class Row:
 
 def checkpoint_values(store: ResultStore, run: RunRow) -> dict[str, float]:
     """The AME curve of a run at the checkpoints its length reaches."""
-    protocol = run.config["protocol"]["train"]
-    if not protocol.get("enabled", True):  # a test-only run
+    if not run.trained:
         return {}
+    protocol = run.config["protocol"]["train"]
     period = protocol["stimulus_period"]
     curve = training_curve(store.series(run.id, "train/error"), period, protocol["ame_window"])
     values = {}
@@ -131,8 +131,7 @@ def build_rows(store: ResultStore, scenarios: Iterable[str] | None = None) -> li
         per_run = [dict(r.metrics, **checkpoint_values(store, r)) for r in runs]
         for name in (*[f"ame_{c // 1000}k" for c in CHECKPOINTS], *COLUMNS):
             row.cells[name] = bootstrap_mean([m.get(name, float("nan")) for m in per_run])
-        for name in sorted({key for m in per_run for key in m if key.startswith(LEARNED_PREFIX)},
-                           key=natural_key):
+        for name in {key for m in per_run for key in m if key.startswith(LEARNED_PREFIX)}:
             row.learned[name.removeprefix(LEARNED_PREFIX)] = bootstrap_mean(
                 [m.get(name, float("nan")) for m in per_run])
         for run in runs:
@@ -154,6 +153,10 @@ def learned_columns(rows: Sequence[Row]) -> list[str]:
     return sorted({name for row in rows for name in row.learned}, key=natural_key)
 
 
+def _learned_cells(row: Row, columns: Sequence[str]) -> list[str]:
+    return [row.learned[c].format() if c in row.learned else "-" for c in columns]
+
+
 def _learned_markdown(rows: Sequence[Row]) -> list[str]:
     columns = learned_columns(rows)
     if not columns:
@@ -162,11 +165,8 @@ def _learned_markdown(rows: Sequence[Row]) -> list[str]:
              "mean over seeds [95% bootstrap CI]):", "",
              "| condition | controller | " + " | ".join(columns) + " |",
              "|---|---|" + "---|" * len(columns)]
-    for row in rows:
-        if row.learned:
-            cells = " | ".join(row.learned[c].format() if c in row.learned else "-"
-                               for c in columns)
-            lines.append(f"| {row.condition} | {row.controller} | {cells} |")
+    lines += [f"| {row.condition} | {row.controller} | "
+              + " | ".join(_learned_cells(row, columns)) + " |" for row in rows if row.learned]
     return [*lines, ""]
 
 
@@ -221,27 +221,23 @@ def csv_text(rows: Sequence[Row]) -> str:
     return buffer.getvalue()
 
 
+def _html_table(header: Sequence[str], body: Iterable[Sequence[object]]) -> str:
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in header)
+    rows = "".join("<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in cells)
+                   + "</tr>" for cells in body)
+    return f"<table>\n<thead><tr>{head}</tr></thead>\n<tbody>{rows}</tbody>\n</table>\n"
+
+
 def html_table(rows: Sequence[Row], title: str) -> str:
     columns = table_columns(rows)
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in
-                   ("condition", "controller", "seeds", *columns))
-    body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in
-                         (row.condition, row.controller, len(row.seeds),
-                          *(row.cells[c].format() for c in columns))) + "</tr>"
-        for row in rows)
-    page = (f"<h2>{html.escape(title)}</h2>\n<table>\n<thead><tr>{head}</tr></thead>\n"
-            f"<tbody>{body}</tbody>\n</table>\n")
+    page = f"<h2>{html.escape(title)}</h2>\n" + _html_table(
+        ("condition", "controller", "seeds", *columns),
+        ((row.condition, row.controller, len(row.seeds),
+          *(row.cells[c].format() for c in columns)) for row in rows))
     learned = learned_columns(rows)
     if learned:
-        head = "".join(f"<th>{html.escape(c)}</th>" for c in ("condition", "controller",
-                                                              *learned))
-        body = "".join(
-            "<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in
-                             (row.condition, row.controller,
-                              *(row.learned[c].format() if c in row.learned else "-"
-                                for c in learned))) + "</tr>"
-            for row in rows if row.learned)
-        page += (f"<p>What the controllers learned</p>\n<table>\n<thead><tr>{head}</tr>"
-                 f"</thead>\n<tbody>{body}</tbody>\n</table>\n")
+        page += "<p>What the controllers learned</p>\n" + _html_table(
+            ("condition", "controller", *learned),
+            ((row.condition, row.controller, *_learned_cells(row, learned))
+             for row in rows if row.learned))
     return page

@@ -90,6 +90,11 @@ class RunRow:
     duration_s: float | None
     finished_at: str | None
 
+    @property
+    def trained(self) -> bool:
+        """Whether the run had a training phase (a test-only run has none)."""
+        return bool(self.config["protocol"]["train"].get("enabled", True))
+
 
 def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds")

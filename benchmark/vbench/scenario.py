@@ -84,14 +84,6 @@ class Scenario:
         return jobs
 
 
-def _protocol_config(protocol: dict[str, Any]) -> dict[str, Any]:
-    """The protocol as a job stores it: ``train.enabled`` only when false, so the jobs
-    stored before that key existed keep their keys (and a rerun resumes them)."""
-    if protocol["train"].get("enabled", True):
-        protocol["train"].pop("enabled", None)
-    return protocol
-
-
 def job_key(config: dict[str, Any]) -> str:
     """A stable hash of a job's resolved config: the identity used to resume."""
     canonical = json.dumps(config, sort_keys=True, separators=(",", ":"))
@@ -299,7 +291,7 @@ def _resolve(document: ScenarioDocument, registry: Registry) -> dict[str, Any]:
                     "params": params("backend", "backend", document.backend.name,
                                      document.backend.params)},
         "textures": document.textures.model_dump(mode="json"),
-        "protocol": _protocol_config(document.protocol.model_dump(mode="json")),
+        "protocol": document.protocol.model_dump(mode="json"),
         "perturbations": [
             {"name": p.name, "onset": p.onset,
              "params": params("perturbation", f"perturbations.{i}", p.name, p.params)}

@@ -79,8 +79,11 @@ class PhaseConfig(StrictModel):
 class TrainConfig(PhaseConfig):
     """Online learning (MODEL.md's schedule), scored by the AME of eq. 8."""
 
-    enabled: bool = Field(True, description="train before the test (false: only test, e.g. "
-                                            "a controller started from a stored state)")
+    # left out of a stored config when true, so jobs stored before it existed keep their
+    # keys (and a rerun resumes them)
+    enabled: bool = Field(True, exclude_if=lambda enabled: enabled,
+                          description="train before the test (false: only test, e.g. a "
+                                      "controller started from a stored state)")
     iterations: int = Field(100_000, ge=1, le=100_000_000)
     texture_period: int = Field(10, ge=1)
     ame_window: int = Field(500, ge=1, description="AME window in iterations (N of eq. 8)")
