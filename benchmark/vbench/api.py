@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any, Literal, Protocol
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, ValidationInfo
 
 from vbench.errors import ComponentError, VbenchError
 from vbench.geometry import (
@@ -36,6 +36,7 @@ from vbench.imaging import (
 __all__ = [
     "GRAY_WEIGHTS",
     "PAPER_ACTIONS_DEG",
+    "RESTORING",
     "Backend",
     "Box",
     "CameraModel",
@@ -59,6 +60,7 @@ __all__ = [
     "gaussian_pyramid",
     "pyramid_matrix",
     "pyramid_reduce",
+    "restoring",
     "rotation_x",
     "rotation_y",
     "rotation_z",
@@ -79,6 +81,17 @@ class Params(BaseModel):
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+#: Key of the pydantic validation context that is true when the component is rebuilt to
+#: take a stored state (:attr:`ControllerContext.restoring`): files the parameters name
+#: only to start from (an initial state) need not exist then.
+RESTORING = "restoring"
+
+
+def restoring(info: ValidationInfo) -> bool:
+    """Whether these parameters are validated for a rebuild that loads a stored state."""
+    return bool(info.context and info.context.get(RESTORING))
 
 
 class NoParams(Params):
@@ -244,13 +257,16 @@ class ControllerContext:
 
     ``rng`` is built from ``seed``; a controller that needs more independent streams
     takes them from ``seed.spawn(n)`` (not ``default_rng(seed)``, which repeats ``rng``).
-    ``seed_index`` is the job's seed number (0 .. seeds - 1).
+    ``seed_index`` is the job's seed number (0 .. seeds - 1). ``restoring`` is true when
+    the caller loads a stored state right after building (e.g. to probe a finished run):
+    the controller should then not load what it would start from.
     """
 
     rng: np.random.Generator
     seed: np.random.SeedSequence
     seed_index: int = 0
     actions_deg: tuple[float, ...] = PAPER_ACTIONS_DEG
+    restoring: bool = False
 
 
 class JobReporter(Protocol):

@@ -23,6 +23,7 @@ from threadpoolctl import threadpool_limits
 
 from vbench.api import (
     LEARNED_PREFIX,
+    RESTORING,
     Backend,
     ComponentError,
     Controller,
@@ -65,9 +66,10 @@ class JobResult:
     timing: dict[str, float] = field(default_factory=dict)
 
 
-def _build(registry: Registry, kind: str, config: dict[str, Any], *args: Any) -> Any:
+def _build(registry: Registry, kind: str, config: dict[str, Any], *args: Any,
+           context: dict[str, Any] | None = None) -> Any:
     spec = registry.get(kind, config["name"])
-    return spec.factory(spec.validate(config["params"]), *args)
+    return spec.factory(spec.validate(config["params"], context), *args)
 
 
 @dataclass
@@ -80,8 +82,13 @@ class Components:
 
 
 def build_components(config: dict[str, Any], registry: Registry,
-                     controller_seed: np.random.SeedSequence) -> Components:
-    """Build what a resolved job config names; the caller closes the backend."""
+                     controller_seed: np.random.SeedSequence,
+                     restoring: bool = False) -> Components:
+    """Build what a resolved job config names; the caller closes the backend.
+
+    ``restoring``: the caller loads the controller's stored state next, so the controller
+    neither needs nor loads what it would start from (:attr:`ControllerContext.restoring`).
+    """
     backend: Backend = _build(registry, "backend", config["backend"])
     try:
         perturbations = [
@@ -91,7 +98,8 @@ def build_components(config: dict[str, Any], registry: Registry,
         controller: Controller = _build(
             registry, "controller", config["controller"],
             ControllerContext(np.random.default_rng(controller_seed), controller_seed,
-                              seed_index=config["seed"]["index"]))
+                              seed_index=config["seed"]["index"], restoring=restoring),
+            context={RESTORING: restoring})
     except BaseException:
         backend.close()
         raise

@@ -44,9 +44,10 @@ class ComponentSpec:
     description: str
     plugin: str
 
-    def validate(self, raw: dict[str, Any]) -> BaseModel:
-        """The component's parameters, validated by its own model (raises pydantic errors)."""
-        return self.params.model_validate(raw)
+    def validate(self, raw: dict[str, Any], context: dict[str, Any] | None = None) -> BaseModel:
+        """The component's parameters, validated by its own model (raises pydantic errors);
+        ``context`` is pydantic's validation context (e.g. :data:`vbench.api.RESTORING`)."""
+        return self.params.model_validate(raw, context=context)
 
 
 @dataclass(frozen=True)

@@ -55,7 +55,7 @@ class AEC(Controller):
             self.rng, params.actor_init, params.critic_init)
         self.training = True
         self._diagnostics: dict[str, float] = {}
-        if params.init_state:
+        if params.init_state and not context.restoring:  # else a stored state comes next
             self.load_state(Path(params.init_state.replace("{seed}", str(context.seed_index))))
 
     @classmethod

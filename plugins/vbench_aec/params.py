@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationInfo, model_validator
 
-from vbench.api import Params
+from vbench.api import Params, restoring
 
 
 class AECParams(Params):
@@ -56,8 +56,8 @@ class AECParams(Params):
                           "'{seed}' in the path becomes the seed index")
 
     @model_validator(mode="after")
-    def _check(self) -> AECParams:
-        if self.init_state and "{seed}" not in self.init_state \
+    def _check(self, info: ValidationInfo) -> AECParams:
+        if self.init_state and "{seed}" not in self.init_state and not restoring(info) \
                 and not Path(self.init_state).is_file():
             raise ValueError(f"init_state: no state file at {self.init_state}")
         for name in ("coarse", "fine"):

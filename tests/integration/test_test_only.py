@@ -41,22 +41,24 @@ iterations = 400
 
 [[controllers]]
 name = "aec"
-params = {{ init_state = "{folder}/artifacts/learn/default/aec/seed{{seed}}/controller_state" }}
+params = { init_state = "artifacts/learn/default/aec/seed{seed}/controller_state" }
 
 [[conditions]]
 id = "default"
 
 [[conditions]]
 id = "tilt2"
-perturbations = [{{ name = "tilt", params = {{ angle = 2.0 }} }}]
+perturbations = [{ name = "tilt", params = { angle = 2.0 } }]
 """
 
 
 @pytest.mark.slow
-def test_a_stored_state_is_tested_again_without_training(tmp_path: Path) -> None:
+def test_a_stored_state_is_tested_again_without_training(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     db = tmp_path / "r.db"
     learn = write_scenario(tmp_path, TRAIN, "learn.toml")
-    retest = write_scenario(tmp_path, RETEST.format(folder=tmp_path), "retest.toml")
+    retest = write_scenario(tmp_path, RETEST, "retest.toml")
+    monkeypatch.chdir(tmp_path)  # the init_state path is relative to where it runs
     assert main(["run", str(learn), "--db", str(db), "--jobs", "2", "--no-progress"]) == 0
     assert main(["run", str(retest), "--db", str(db), "--no-progress"]) == 0
     with ResultStore(db) as store:
@@ -81,6 +83,13 @@ def test_a_stored_state_is_tested_again_without_training(tmp_path: Path) -> None
     assert "test_median" in scores and "ame_" not in scores and "tail_" not in scores
     assert "fine_matched" in learned  # the AEC's summary of its (loaded) bases
     assert (out / "retest_test.png").exists() and not (out / "retest_ame.png").exists()
+    # probed from elsewhere, the stored state stands in for the (relative) init_state
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    assert main(["landscape", "--db", str(db), "--scenario", "retest", "--condition", "default",
+                 "--offsets", "-1:1:1", "--depths", "0.5", "--out", str(out)]) == 0
+    assert "error_fine" in (out / "retest_landscape.csv").read_text()
 
 
 def test_a_protocol_that_runs_nothing_is_refused(tmp_path: Path,

@@ -104,10 +104,11 @@ def _probe(store: ResultStore, run: RunRow, registry: Registry, depths_m: list[f
            offsets_deg: np.ndarray) -> Landscape:
     config = run.config
     seeds = job_seeds(config["seed"]["root"], config["seed"]["index"])
+    stored = STATE_FILE in set(store.artifact_names(run.id))
     with threadpool_limits(limits=1):
-        parts = build_components(config, registry, seeds.controller)
+        parts = build_components(config, registry, seeds.controller, restoring=stored)
         try:
-            if STATE_FILE in set(store.artifact_names(run.id)):
+            if stored:
                 with tempfile.TemporaryDirectory(prefix="vbench-") as folder:
                     state = Path(folder) / STATE_FILE
                     state.write_bytes(store.artifact(run.id, STATE_FILE))

@@ -10,7 +10,13 @@ import pytest
 from PIL import Image
 from pydantic import ValidationError
 
-from vbench.api import PAPER_ACTIONS_DEG, ComponentError, ControllerContext, StereoFrame
+from vbench.api import (
+    PAPER_ACTIONS_DEG,
+    RESTORING,
+    ComponentError,
+    ControllerContext,
+    StereoFrame,
+)
 from vbench.observation import Eyes
 from vbench_aec import AEC, AECParams
 from vbench_planar import PlanarBackend
@@ -105,6 +111,19 @@ def test_init_state_loads_per_seed_and_bad_states_are_clear_errors(natural,  # t
         AEC(AECParams(init_state=str(tmp_path / "junk")), context(4))
     with pytest.raises(ComponentError, match="does not fit"):
         AEC(AECParams(bases=100, init_state=str(tmp_path / "seed1.npz")), context(4))
+
+
+def test_a_rebuild_for_a_stored_state_does_not_need_the_initial_one(tmp_path: Path) -> None:
+    missing = str(tmp_path / "moved" / "controller_state")
+    params = AECParams.model_validate({"init_state": missing}, context={RESTORING: True})
+    sequence = np.random.SeedSequence(4)
+    rebuilt = AEC(params, ControllerContext(np.random.default_rng(sequence), sequence,
+                                            restoring=True))
+    assert rebuilt.coders[0].dictionary.shape == (288, 128)  # started afresh, nothing loaded
+    with pytest.raises(ValidationError, match="no state file"):
+        AECParams.model_validate({"init_state": missing})
+    with pytest.raises(ComponentError, match="state file not found"):
+        AEC(params, context(4))
 
 
 def test_frozen_bases_and_testing_leave_what_they_should(natural) -> None:  # type: ignore[no-untyped-def]
