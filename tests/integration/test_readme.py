@@ -24,5 +24,5 @@ def test_ci_runs_the_readme_commands() -> None:
     commands = re.findall(r"```sh\n(.*?)```", README, re.S)
     install, test = commands[0].strip(), commands[1].strip()
     ci = (REPO / ".ci" / "run").read_text(encoding="utf-8")
-    assert "pip install -e '.[test]'" in install and "vbench run scenarios/smoke.toml" in install
+    assert "pip install -e '.[test]'" in install and "vbench run scenarios/control.toml" in install
     assert test in ci
