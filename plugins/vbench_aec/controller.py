@@ -25,7 +25,7 @@ from vbench_aec.tuning import basis_tuning, write_tuning
 
 STATE_VERSION = 1
 #: What :meth:`AEC.summary` reports of each scale's basis tuning (vbench_aec.tuning).
-SUMMARY_KEYS = ("binocular", "matched", "oriented", "shifted")
+SUMMARY_KEYS = ("binocular", "matched", "oriented", "shifted", "vshifted", "rotation_deg")
 
 
 class AEC(Controller):
@@ -156,12 +156,14 @@ class AEC(Controller):
         learner.forget()
 
     def summary(self) -> Mapping[str, float]:
-        """Per scale, the shares of the bases that are binocular, matched, oriented, shifted."""
+        """Per scale, the shares of the bases that are binocular, matched, oriented, shifted
+        horizontally and vertically, and the median rotation of their right halves."""
         out = {}
         for scale, coder in zip(self.scales, self.coders, strict=True):
             tuning = basis_tuning(coder.dictionary, self.params.patch_size).summary()
             for key in SUMMARY_KEYS:
-                out[f"{scale.name}_{key}"] = tuning[key]
+                if key in tuning:  # no rotation where no basis has two oriented halves
+                    out[f"{scale.name}_{key}"] = tuning[key]
         return out
 
     def artifacts(self, directory: Path) -> Sequence[Path]:

@@ -148,10 +148,13 @@ def test_frozen_bases_and_testing_leave_what_they_should(natural) -> None:  # ty
 
 def test_the_summary_reports_each_scales_basis_tuning() -> None:
     summary = AEC(AECParams(), context(7)).summary()
-    assert set(summary) == {f"{scale}_{key}" for scale in ("coarse", "fine")
-                            for key in ("binocular", "matched", "oriented", "shifted")}
-    assert all(0.0 <= value <= 1.0 for value in summary.values())
+    shares = {f"{scale}_{key}" for scale in ("coarse", "fine")
+              for key in ("binocular", "matched", "oriented", "shifted", "vshifted")}
+    assert shares <= set(summary) <= shares | {"coarse_rotation_deg", "fine_rotation_deg"}
+    assert all(0.0 <= summary[key] <= 1.0 for key in shares)
+    assert all(-90.0 <= summary[key] < 90.0 for key in set(summary) - shares)
     assert summary["fine_matched"] == 0.0 and summary["coarse_oriented"] == 0.0  # noise
+    assert summary["fine_vshifted"] == 0.0
 
 
 def test_the_bases_image_shows_both_scales(tmp_path: Path) -> None:

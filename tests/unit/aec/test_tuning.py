@@ -13,11 +13,13 @@ from vbench_aec.tuning import basis_tuning, write_tuning
 PATCH = 8
 
 
-def gabor(shift: float = 0.0, stripes_deg: float = 90.0, period: float = 4.0) -> np.ndarray:
-    """An 8x8 Gabor whose stripes run at ``stripes_deg`` (90: vertical), moved right by shift."""
+def gabor(shift: float = 0.0, stripes_deg: float = 90.0, period: float = 4.0,
+          down: float = 0.0) -> np.ndarray:
+    """An 8x8 Gabor whose stripes run at ``stripes_deg`` (90: vertical), moved right by
+    ``shift`` and down by ``down``."""
     y, x = np.mgrid[0:PATCH, 0:PATCH].astype(float)
     x = x - 3.5 - shift
-    y = y - 3.5
+    y = y - 3.5 - down
     normal = np.radians(stripes_deg - 90.0)  # the direction across the stripes
     across = x * np.cos(normal) + y * np.sin(normal)
     return np.exp(-(x ** 2 + y ** 2) / 8.0) * np.cos(2.0 * np.pi * across / period)
@@ -44,12 +46,16 @@ def test_sub_pixel_shifts_are_refined() -> None:
     assert 0.2 < tuning.disparity_px[0] < 0.8
 
 
-@pytest.mark.parametrize("stripes", [0.0, 45.0, 90.0, 135.0])
-def test_orientation_is_that_of_the_stripes(stripes: float) -> None:
-    tuning = basis_tuning(stereo(gabor(stripes_deg=stripes), gabor(stripes_deg=stripes))[None],
-                          PATCH)
+@pytest.mark.parametrize("stripes", [0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0, 105.0, 120.0,
+                                     135.0, 150.0, 165.0])
+@pytest.mark.parametrize("period", [4.0, 8.0])
+def test_orientation_is_that_of_the_stripes(stripes: float, period: float) -> None:
+    """At any angle, not only where the pixel grid is symmetric."""
+    basis = stereo(gabor(stripes_deg=stripes, period=period),
+                   gabor(stripes_deg=stripes, period=period))
+    tuning = basis_tuning(basis[None], PATCH)
     difference = (tuning.orientation_deg[0] - stripes + 90.0) % 180.0 - 90.0
-    assert abs(difference) < 5.0
+    assert abs(difference) < 1.0
     assert tuning.coherence[0] > 0.6
 
 
@@ -70,10 +76,42 @@ def test_horizontal_stripes_have_no_horizontal_disparity() -> None:
     assert tuning.disparity_px[0] == 0.0 and tuning.match[0] > 0.99
 
 
+@pytest.mark.parametrize("down", [-2.0, -1.0, 0.0, 1.0, 2.0])
+def test_a_pair_shifted_vertically_shows_its_vertical_disparity(down: float) -> None:
+    """As under a tilt of the right camera; horizontal stripes show no horizontal shift."""
+    left, right = gabor(stripes_deg=0.0), gabor(stripes_deg=0.0, down=down)
+    tuning = basis_tuning(stereo(left, right)[None], PATCH)
+    assert tuning.vertical_disparity_px[0] == pytest.approx(down, abs=0.2)
+    assert tuning.vertical_match[0] > 0.99 and tuning.disparity_px[0] == 0.0
+    assert bool(tuning.vertically_shifted[0]) == (abs(down) >= 1)
+
+
+def test_vertical_stripes_have_no_vertical_disparity() -> None:
+    tuning = basis_tuning(stereo(gabor(), gabor(2.0, period=8.0))[None], PATCH)
+    assert tuning.vertical_disparity_px[0] == 0.0 and not tuning.vertically_shifted[0]
+
+
+@pytest.mark.parametrize("turn", [-15.0, 0.0, 10.0])
+def test_a_right_half_turned_shows_its_rotation(turn: float) -> None:
+    """As under a roll of the right camera; positive is clockwise on the screen."""
+    for stripes in (30.0, 90.0, 150.0):
+        left, right = gabor(stripes_deg=stripes), gabor(stripes_deg=stripes + turn)
+        tuning = basis_tuning(stereo(left, right)[None], PATCH)
+        assert tuning.rotation_deg[0] == pytest.approx(turn, abs=1.0)
+
+
+def test_halves_without_stripes_have_no_rotation() -> None:
+    blob = np.exp(-((np.mgrid[0:PATCH, 0:PATCH] - 3.5) ** 2).sum(axis=0) / 4.0)
+    tuning = basis_tuning(stereo(blob, gabor())[None], PATCH)
+    assert np.isnan(tuning.rotation_deg[0])
+    assert "rotation_deg" not in basis_tuning(stereo(blob, blob)[None], PATCH).summary()
+
+
 def test_an_empty_basis_counts_as_nothing() -> None:
     tuning = basis_tuning(np.zeros((1, 2 * PATCH * PATCH)), PATCH)
     assert np.isnan(tuning.balance[0]) and tuning.match[0] == 0.0
-    assert not (tuning.binocular | tuning.matched | tuning.oriented | tuning.shifted).any()
+    assert not (tuning.binocular | tuning.matched | tuning.oriented | tuning.shifted
+                | tuning.vertically_shifted).any()
 
 
 def test_one_eyed_bases_are_not_binocular() -> None:
@@ -89,6 +127,7 @@ def test_noise_is_neither_matched_nor_oriented() -> None:
     summary = basis_tuning(noise, PATCH).summary()
     assert summary["binocular"] > 0.9  # balanced energy alone says little
     assert summary["matched"] < 0.02 and summary["oriented"] < 0.05
+    assert summary["vshifted"] < 0.02
 
 
 def test_bad_shapes_are_refused() -> None:
@@ -105,3 +144,4 @@ def test_the_summary_and_figure_are_written(tmp_path: Path) -> None:
     summary = json.loads(data.read_text())["fine"]
     assert summary["matched"] == 1.0 and summary["shifted"] == 0.75
     assert summary["disparity_abs_max_px"] == pytest.approx(2.0, abs=0.1)
+    assert summary["vshifted"] == 0.0 and summary["rotation_deg"] == pytest.approx(0.0, abs=1.0)
