@@ -111,6 +111,31 @@ def test_leaderboard_of_several_databases(tmp_path: Path,
     assert f"scenario 'smoke' has runs in both {first} and {second}" in capsys.readouterr().err
 
 
+def test_a_publication_keeps_the_sections_of_the_other_scenarios(tmp_path: Path) -> None:
+    """Publishing one database updates its scenarios' sections and keeps the others'."""
+    first, second = str(tmp_path / "a.db"), str(tmp_path / "b.db")
+    smoke = str(SCENARIOS / "smoke.toml")
+    assert main(["run", smoke, "--db", first]) == 0
+    assert main(["run", smoke, "--db", second, "--set", "scenario.name=other"]) == 0
+    out = tmp_path / "board"
+    assert main(["leaderboard", "--db", first, "--out", str(out), "--no-figures"]) == 0
+    assert main(["leaderboard", "--db", second, "--out", str(out), "--no-figures"]) == 0
+    table = (out / "README.md").read_text()
+    assert table.startswith("# vbench leaderboard\n")
+    assert table.index("## other") < table.index("## smoke")  # in order of name
+    assert "| default | random | 1 |" in table.split("## smoke")[1]
+    page = (out / "index.html").read_text()
+    assert page.count("<h2>") == 2 and page.count("<!doctype html>") == 1
+    assert main(["leaderboard", "--db", second, "--out", str(out), "--no-figures"]) == 0
+    assert (out / "README.md").read_text() == table  # publishing again changes nothing
+    assert (out / "index.html").read_text() == page
+    assert main(["run", smoke, "--db", first, "--set", "scenario.seeds=2"]) == 0
+    assert main(["leaderboard", "--db", first, "--out", str(out), "--no-figures"]) == 0
+    table = (out / "README.md").read_text()
+    assert "| default | random | 2 |" in table.split("## smoke")[1] and "## other" in table
+    assert table.count("## smoke") == 1 and (out / "index.html").read_text().count("<h2>") == 2
+
+
 def test_landscape_probes_stored_controllers(tmp_path: Path,
                                              capsys: pytest.CaptureFixture[str]) -> None:
     scenario = write_scenario(tmp_path, """

@@ -11,6 +11,7 @@ from vbench.commands.options import DEFAULT_DB
 from vbench.errors import VbenchError
 from vbench.figures import ame_curves, diagnostic_curves, error_boxes
 from vbench.leaderboard import Row, build_rows, csv_text, html_table, markdown
+from vbench.publication import published_sections, write_publication
 from vbench.results import ResultStore
 
 
@@ -26,7 +27,10 @@ from vbench.results import ResultStore
 @click.option("--figures/--no-figures", default=True, help="Draw the AME and test figures.")
 def leaderboard(dbs: tuple[str, ...], scenarios: tuple[str, ...], out: str,
                 figures: bool) -> int:
-    """Tables (mean and 95% bootstrap CI over seeds) and figures, one set per scenario."""
+    """Tables (mean and 95% bootstrap CI over seeds) and figures, one set per scenario.
+
+    README.md and index.html in --out keep the sections of scenarios not published now.
+    """
     unique: dict[Path, str] = {}
     for db in dbs:
         unique.setdefault(Path(db).resolve(), db)  # a file named twice is read once
@@ -61,11 +65,12 @@ def _write(dbs: tuple[str, ...], scenarios: tuple[str, ...], folder: Path,
             raise VbenchError(f"{', '.join(dbs)}: no finished runs"
                               + (f" of {', '.join(scenarios)}" if scenarios else ""))
         names = sorted(source)
-        sections, pages = [], []
+        sections, pages = published_sections(folder)
+        kept = len(set(sections) - set(names))
         for name in names:
             mine = [row for row in rows if row.scenario == name]
-            sections.append(markdown(mine, name))
-            pages.append(html_table(mine, name))
+            sections[name] = markdown(mine, name)
+            pages[name] = html_table(mine, name)
             (folder / f"{name}.csv").write_text(csv_text(mine), encoding="utf-8")
             if figures:
                 store = source[name][1]
@@ -81,10 +86,6 @@ def _write(dbs: tuple[str, ...], scenarios: tuple[str, ...], folder: Path,
                 for kind, done in drawn.items():
                     if not done:  # not this time: a figure of an earlier publication goes
                         (folder / f"{name}_{kind}.png").unlink(missing_ok=True)
-        (folder / "README.md").write_text("# vbench leaderboard\n\n" + "\n".join(sections),
-                                          encoding="utf-8")
-        (folder / "index.html").write_text(
-            "<!doctype html><meta charset=utf-8><title>vbench leaderboard</title>"
-            "<style>td,th{padding:2px 8px;border-bottom:1px solid #ddd}</style>\n"
-            + "".join(pages), encoding="utf-8")
-    click.echo(f"wrote {len(rows)} row(s) of {len(names)} scenario(s) to {folder}/")
+        write_publication(folder, sections, pages)
+    click.echo(f"wrote {len(rows)} row(s) of {len(names)} scenario(s) to {folder}/"
+               + (f" (kept the sections of {kept} other scenario(s))" if kept else ""))
