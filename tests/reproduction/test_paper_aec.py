@@ -1,10 +1,10 @@
 """The paper's AEC numbers, by training for real: 5 seeds x 100,000 iterations a condition.
 
-Long (about 5 minutes for the control, 15 for the pan sweep and 15 for the pan sweep on
-``natural-textured``, on 2 cores); run with ``pytest -m reproduction`` (CI runs them after
-the main suite). Statistics on ``natural`` are medians over the 5 seeds: one seed in five
-may fall into the biased basin the notes describe; on ``natural-textured`` they are the
-issue's means.
+Long (about 5 minutes for the control, 15 for the pan sweep, 15 for the pan sweep on
+``natural-textured`` and 11 for the bases under roll and tilt, on 2 cores); run with
+``pytest -m reproduction`` (CI runs them after the main suite). Statistics on ``natural``
+are medians over the 5 seeds: one seed in five may fall into the biased basin the notes
+describe; on ``natural-textured`` they are the issue's means.
 
 Where this reproduction meets the paper the thresholds are the issue's targets (test
 median <= 0.2 deg, pan compensated in the typical error). Where it does not, they pin
@@ -79,6 +79,63 @@ def test_control_bases_are_binocular_oriented_and_some_shifted(
         for scale in json.loads(path.read_text()).values():  # random bases: 0, 0, 0
             assert scale["matched"] >= 0.5 and scale["oriented"] >= 0.5
             assert scale["shifted"] >= 0.1
+            # nothing turned or lifted the right eye's view: halves alike in both
+            assert abs(scale["rotation_deg"]) <= 0.5 and scale["vshifted"] <= 0.15
+
+
+INSULTS = """
+[scenario]
+name = "bases_under_insults"
+seeds = 5
+seed = 2013
+
+[protocol.train]
+iterations = 100_000
+
+[[controllers]]
+name = "aec"
+
+[[conditions]]
+id = "roll15"
+perturbations = [{ name = "roll", params = { angle = 15.0 } }]
+
+[[conditions]]
+id = "tilt2"
+perturbations = [{ name = "tilt", params = { angle = 2.0 } }]
+"""
+
+
+@pytest.fixture(scope="module")
+def insults(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, float]]]:
+    folder = tmp_path_factory.mktemp("insults")
+    path = folder / "bases_under_insults.toml"
+    path.write_text(INSULTS, encoding="utf-8")
+    db = folder / "paper.db"
+    assert main(["run", str(path), "--db", str(db), "--jobs", "2", "--no-progress"]) == 0
+    with ResultStore(db) as store:
+        runs: dict[str, list[dict[str, float]]] = {}
+        for record in store.runs(status="finished"):
+            runs.setdefault(record.condition, []).append(record.metrics)
+    assert sorted(runs) == ["roll15", "tilt2"] and all(len(r) == 5 for r in runs.values())
+    return runs
+
+
+def test_bases_turn_with_a_rolled_camera(insults: dict[str, list[dict[str, float]]]) -> None:
+    """Fig. 6: a rotated right half under roll. Measured: the coarse halves differ by
+    14.8-15.0 deg under roll 15, the fine by 12.2-13.7 (control: 0 +- 0.1)."""
+    for metrics in insults["roll15"]:
+        assert 13.5 <= metrics["learned/coarse_rotation_deg"] <= 16.5
+        assert 10.0 <= metrics["learned/fine_rotation_deg"] <= 16.5
+
+
+def test_bases_shift_vertically_with_a_tilted_camera(
+        insults: dict[str, list[dict[str, float]]]) -> None:
+    """Fig. 6: vertical shifts under tilt. Measured under tilt 2: 0.18-0.52 of the coarse
+    bases vertically shifted (control 0.05-0.08); the fine scale, offset 9 px, largely
+    monocular (0.40-0.45 binocular; control 0.77-0.90)."""
+    for metrics in insults["tilt2"]:
+        assert metrics["learned/coarse_vshifted"] >= 0.15
+        assert metrics["learned/fine_binocular"] <= 0.6
 
 
 @pytest.fixture(scope="module")
