@@ -77,9 +77,20 @@ class BasisTuning:
         return mask
 
     @property
+    def vertically_matched(self) -> np.ndarray:
+        mask: np.ndarray = self.binocular & (self.vertical_match >= MATCHED)
+        return mask
+
+    @property
     def vertically_shifted(self) -> np.ndarray:
-        mask: np.ndarray = (self.binocular & (self.vertical_match >= MATCHED)
+        mask: np.ndarray = (self.vertically_matched
                             & (np.abs(self.vertical_disparity_px) >= SHIFTED_PX))
+        return mask
+
+    @property
+    def rotated(self) -> np.ndarray:
+        """Binocular bases whose halves are both oriented (their rotation is measured)."""
+        mask: np.ndarray = self.binocular & np.isfinite(self.rotation_deg)
         return mask
 
     def summary(self) -> dict[str, float]:
@@ -93,7 +104,7 @@ class BasisTuning:
                "vshifted": float(self.vertically_shifted.mean()),
                "vertical_of_oriented": _fraction(
                    np.abs(self.orientation_deg[self.oriented] - 90.0) < 22.5)}
-        rotation = self.rotation_deg[self.binocular & np.isfinite(self.rotation_deg)]
+        rotation = self.rotation_deg[self.rotated]
         if rotation.size:
             out["rotation_deg"] = float(np.median(rotation))
         if matched.size:
@@ -124,9 +135,11 @@ def basis_tuning(dictionary: np.ndarray, patch: int, max_shift: int = 4) -> Basi
     match, disparity = _interocular_match(left, right, max_shift)
     vertical_match, vertical_disparity = _interocular_match(
         left.transpose(0, 2, 1), right.transpose(0, 2, 1), max_shift)
-    orientation, coherence = _orientation(left, right)
-    left_orientation, left_coherence = _orientation(left)
-    right_orientation, right_coherence = _orientation(right)
+    left_tensor, right_tensor = _structure_tensor(left), _structure_tensor(right)
+    orientation, coherence = _orientation(*(a + b for a, b in zip(left_tensor, right_tensor,
+                                                                  strict=True)))
+    left_orientation, left_coherence = _orientation(*left_tensor)
+    right_orientation, right_coherence = _orientation(*right_tensor)
     rotation = np.mod(right_orientation - left_orientation + 90.0, 180.0) - 90.0
     rotation[(left_coherence < ORIENTED) | (right_coherence < ORIENTED)] = np.nan
     return BasisTuning(balance, match, disparity, orientation, coherence, vertical_match,
@@ -206,25 +219,23 @@ def _gradients(half: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return gx, gy
 
 
-def _orientation(*halves: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Stripe orientation (deg, [0, 180), 90 = vertical) and coherence in [0, 1] of the
-    summed structure tensors of the given halves.
-
-    Scharr gradients weighted by a centred Gaussian (sigma 5/16 of the patch side): on 8 px
-    Gabors of periods 4-8 px the orientation comes out within 0.4 deg at any angle (plain
-    central differences over the square patch: within 7 deg, pulled to the diagonals).
-    """
-    patch = halves[0].shape[1]
+def _structure_tensor(half: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Jxx, Jyy, Jxy) of each patch: Scharr gradients weighted by a centred Gaussian
+    (sigma 5/16 of the patch side). On 8 px Gabors of periods 4-8 px the orientation
+    comes out within 0.4 deg at any angle (plain central differences over the square
+    patch: within 7 deg, pulled to the diagonals)."""
+    patch = half.shape[1]
     y, x = np.mgrid[0:patch, 0:patch] - (patch - 1) / 2.0
     window = np.exp(-(x ** 2 + y ** 2) / (2.0 * (5.0 * patch / 16.0) ** 2))
-    jxx = np.zeros(halves[0].shape[0])
-    jyy = np.zeros(halves[0].shape[0])
-    jxy = np.zeros(halves[0].shape[0])
-    for half in halves:
-        gx, gy = _gradients(half)
-        jxx += (window * gx * gx).sum(axis=(1, 2))
-        jyy += (window * gy * gy).sum(axis=(1, 2))
-        jxy += (window * gx * gy).sum(axis=(1, 2))
+    gx, gy = _gradients(half)
+    return ((window * gx * gx).sum(axis=(1, 2)), (window * gy * gy).sum(axis=(1, 2)),
+            (window * gx * gy).sum(axis=(1, 2)))
+
+
+def _orientation(jxx: np.ndarray, jyy: np.ndarray,
+                 jxy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Stripe orientation (deg, [0, 180), 90 = vertical) and coherence in [0, 1] of a
+    structure tensor."""
     trace = jxx + jyy
     spread = np.sqrt((jxx - jyy) ** 2 + 4.0 * jxy ** 2)
     coherence = np.divide(spread, trace, out=np.zeros_like(trace), where=trace > 0)
@@ -261,8 +272,7 @@ def _plot(path: Path, tunings: Sequence[tuple[str, BasisTuning]]) -> None:
         row[0].set_ylabel("bases")
         shifts = np.arange(-4.25, 4.5, 0.5)
         horizontal = tuning.disparity_px[tuning.matched]
-        vertical_matched = tuning.binocular & (tuning.vertical_match >= MATCHED)
-        vertical = tuning.vertical_disparity_px[vertical_matched]
+        vertical = tuning.vertical_disparity_px[tuning.vertically_matched]
         row[1].hist(horizontal, bins=shifts, color="tab:blue", alpha=0.7,
                     label=f"horizontal ({horizontal.size} matched)")
         row[1].hist(vertical, bins=shifts, color="tab:orange", histtype="step", linewidth=1.5,
@@ -275,7 +285,7 @@ def _plot(path: Path, tunings: Sequence[tuple[str, BasisTuning]]) -> None:
         row[2].set_title(f"{name}: orientation of the {int(tuning.oriented.sum())} oriented",
                          fontsize=10)
         row[2].set_xlabel("stripes (deg, 0 horizontal, 90 vertical)")
-        rotation = tuning.rotation_deg[tuning.binocular & np.isfinite(tuning.rotation_deg)]
+        rotation = tuning.rotation_deg[tuning.rotated]
         row[3].hist(rotation, bins=np.arange(-45, 46, 5), color="tab:purple")
         row[3].set_title(f"{name}: rotation of the right half ({rotation.size})", fontsize=10)
         row[3].set_xlabel("right minus left stripes (deg, + clockwise)")
