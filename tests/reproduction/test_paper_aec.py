@@ -30,10 +30,12 @@ from vbench.results import ResultStore
 pytestmark = pytest.mark.reproduction
 
 
-def run(name: str, folder: Path) -> dict[str, list[dict[str, float]]]:
+def run(name: str, folder: Path, scenario: Path | None = None
+        ) -> dict[str, list[dict[str, float]]]:
+    """Run a shipped scenario (or the file ``scenario`` naming ``name``); metrics by condition."""
     db = folder / "paper.db"
-    assert main(["run", str(SCENARIOS / f"{name}.toml"), "--db", str(db), "--jobs", "2",
-                 "--no-progress"]) == 0
+    path = scenario or SCENARIOS / f"{name}.toml"
+    assert main(["run", str(path), "--db", str(db), "--jobs", "2", "--no-progress"]) == 0
     with ResultStore(db) as store:
         by_condition: dict[str, list[dict[str, float]]] = {}
         for record in store.runs(scenario=name, status="finished"):
@@ -110,12 +112,7 @@ def insults(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str
     folder = tmp_path_factory.mktemp("insults")
     path = folder / "bases_under_insults.toml"
     path.write_text(INSULTS, encoding="utf-8")
-    db = folder / "paper.db"
-    assert main(["run", str(path), "--db", str(db), "--jobs", "2", "--no-progress"]) == 0
-    with ResultStore(db) as store:
-        runs: dict[str, list[dict[str, float]]] = {}
-        for record in store.runs(status="finished"):
-            runs.setdefault(record.condition, []).append(record.metrics)
+    runs = run("bases_under_insults", folder, path)
     assert sorted(runs) == ["roll15", "tilt2"] and all(len(r) == 5 for r in runs.values())
     return runs
 
