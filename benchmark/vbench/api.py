@@ -1,7 +1,14 @@
-"""The public API of vbench: the contracts between the core and its plugins.
+"""The contracts between the vbench core and its plugins.
 
-A plugin imports only this module and :data:`vbench.hookimpl`. What a controller
-ever sees is a :class:`StereoFrame`; the ground truth stays with the protocol.
+A plugin implements one of the component classes below (:class:`Backend`,
+:class:`Perturbation`, :class:`Controller`, a :class:`TextureSet` factory, an
+:class:`Executor`), describes its parameters as a :class:`Params` model, and registers a
+factory ``factory(params, context)`` through a registration hook
+(:mod:`vbench.hookspecs`) with the typed registrar of its kind. What a controller ever
+sees is a :class:`StereoFrame`; the ground truth stays with the protocol.
+
+Besides this module a plugin may use the helpers of :mod:`vbench.imaging` and
+:mod:`vbench.geometry`, and test itself with :mod:`vbench.testing`.
 """
 
 from __future__ import annotations
@@ -10,61 +17,46 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, Protocol
+from typing import Any, Literal, Protocol, TypeVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, ValidationInfo
+from pydantic import BaseModel, ConfigDict
 
 from vbench.errors import ComponentError, VbenchError
-from vbench.geometry import (
-    Box,
-    CameraModel,
-    apply_homography,
-    rotation_x,
-    rotation_y,
-    rotation_z,
-)
-from vbench.imaging import (
-    GRAY_WEIGHTS,
-    central_square,
-    gaussian_pyramid,
-    pyramid_matrix,
-    pyramid_reduce,
-    to_gray,
-)
+from vbench.geometry import Box, CameraModel
 
 __all__ = [
-    "GRAY_WEIGHTS",
+    "COMMAND_PROBE",
     "PAPER_ACTIONS_DEG",
-    "RESTORING",
     "Backend",
+    "BackendContext",
+    "BackendRegistrar",
     "Box",
     "CameraModel",
     "ComponentError",
     "Controller",
     "ControllerContext",
+    "ControllerRegistrar",
     "Executor",
-    "ExecutorOptions",
+    "ExecutorContext",
+    "ExecutorRegistrar",
     "Eye",
     "JobOutcome",
     "JobReporter",
     "NoParams",
     "Params",
     "Perturbation",
+    "PerturbationContext",
+    "PerturbationRegistrar",
+    "ProgressSink",
+    "RunnableJob",
+    "StartsFrom",
     "StereoFrame",
     "Texture",
     "TextureSet",
+    "TextureSetContext",
+    "TextureSetRegistrar",
     "VbenchError",
-    "apply_homography",
-    "central_square",
-    "gaussian_pyramid",
-    "pyramid_matrix",
-    "pyramid_reduce",
-    "restoring",
-    "rotation_x",
-    "rotation_y",
-    "rotation_z",
-    "to_gray",
 ]
 
 Eye = Literal["left", "right"]
@@ -73,30 +65,41 @@ Eye = Literal["left", "right"]
 PAPER_ACTIONS_DEG: tuple[float, ...] = (-8.0, -4.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 4.0,
                                         8.0)
 
+#: The :meth:`Controller.probe` key of the relative vergence change (deg) the controller
+#: would command for the frame: ``vbench landscape`` finds where a command comes to rest.
+COMMAND_PROBE = "command_deg"
+
+
+# --- parameters ----------------------------------------------------------------------------
 
 class Params(BaseModel):
-    """Base class of a plugin's parameter model: frozen, unknown keys are errors.
+    """Base class of a component's parameter model: frozen, unknown keys are errors.
 
-    Give every field a default and a ``description``; ranges with ``Field(gt=..., le=...)``.
+    Give every field a ``description`` and a default, or (for a required field) an
+    ``examples=[...]`` value the conformance kit can build the component with; ranges
+    with ``Field(gt=..., le=...)``.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-#: Key of the pydantic validation context that is true when the component is rebuilt to
-#: take a stored state (:attr:`ControllerContext.restoring`): files the parameters name
-#: only to start from (an initial state) need not exist then.
-RESTORING = "restoring"
-
-
-def restoring(info: ValidationInfo) -> bool:
-    """Whether these parameters are validated for a rebuild that loads a stored state."""
-    return bool(info.context and info.context.get(RESTORING))
-
-
 class NoParams(Params):
     """For components that take no parameters."""
 
+
+@dataclass(frozen=True)
+class StartsFrom:
+    """Marks a ``str | None`` field of a :class:`Params` model as a file the component
+    starts from (e.g. a learned state), as ``Annotated[str | None, StartsFrom()]``.
+
+    The core checks at validation that the file exists for every seed (``{seed}`` in the
+    path stands for the seed index), hands the component the path with ``{seed}``
+    expanded, and sets the field to None when it rebuilds a finished run to load the
+    run's own stored state instead: the component simply loads what the field names.
+    """
+
+
+# --- what a controller sees, and what a backend shows ----------------------------------------
 
 @dataclass(frozen=True)
 class StereoFrame:
@@ -129,6 +132,8 @@ class TextureSet:
     def __len__(self) -> int:
         return len(self.textures)
 
+
+# --- components ------------------------------------------------------------------------------
 
 class Backend(ABC):
     """A simulated or real binocular head looking at a textured plane.
@@ -197,10 +202,6 @@ class Perturbation(ABC):
         return x, y
 
 
-#: The prefix under which a run's metrics keep its controller's :meth:`Controller.summary`.
-LEARNED_PREFIX = "learned/"
-
-
 class Controller(ABC):
     """A vergence controller: sees a :class:`StereoFrame`, returns a vergence change.
 
@@ -229,7 +230,8 @@ class Controller(ABC):
         """What the controller makes of a frame, without acting on it or learning from it.
 
         ``vbench landscape`` plots these against the vergence offset from the target
-        (e.g. the command it would give, an AEC's reconstruction errors); none: no plot.
+        (e.g. :data:`COMMAND_PROBE`, the command it would give; an AEC's reconstruction
+        errors); none: no plot.
         """
         return {}
 
@@ -251,23 +253,56 @@ class Controller(ABC):
         return {}
 
 
+# --- what each factory gets besides its parameters -----------------------------------------
+
+@dataclass(frozen=True)
+class BackendContext:
+    """A backend's seed (its own stream of the job's seed) and the job's seed index."""
+
+    rng: np.random.Generator
+    seed: np.random.SeedSequence
+    seed_index: int = 0
+
+
+@dataclass(frozen=True)
+class PerturbationContext:
+    """The camera whose images the perturbation transforms, and its own seed stream."""
+
+    camera: CameraModel
+    rng: np.random.Generator
+    seed: np.random.SeedSequence
+    seed_index: int = 0
+
+
 @dataclass(frozen=True)
 class ControllerContext:
-    """What a controller factory gets besides its parameters.
+    """A controller's random generator and the seed it is built from.
 
-    ``rng`` is built from ``seed``; a controller that needs more independent streams
+    ``rng`` is ``default_rng(seed)``; a controller that needs more independent streams
     takes them from ``seed.spawn(n)`` (not ``default_rng(seed)``, which repeats ``rng``).
-    ``seed_index`` is the job's seed number (0 .. seeds - 1). ``restoring`` is true when
-    the caller loads a stored state right after building (e.g. to probe a finished run):
-    the controller should then not load what it would start from.
+    ``seed_index`` is the job's seed number (0 .. seeds - 1).
     """
 
     rng: np.random.Generator
     seed: np.random.SeedSequence
     seed_index: int = 0
-    actions_deg: tuple[float, ...] = PAPER_ACTIONS_DEG
-    restoring: bool = False
 
+
+@dataclass(frozen=True)
+class TextureSetContext:
+    """How the scenario named the set (``"name"`` or ``"name:argument"``): for messages."""
+
+    reference: str
+
+
+@dataclass(frozen=True)
+class ExecutorContext:
+    """Command-line settings every executor honours: ``workers`` is ``--jobs``."""
+
+    workers: int = 1
+
+
+# --- executors -------------------------------------------------------------------------------
 
 class JobReporter(Protocol):
     """Where a running job reports its progress (iterations done of a phase)."""
@@ -275,9 +310,16 @@ class JobReporter(Protocol):
     def __call__(self, phase: str, done: int, total: int) -> None: ...
 
 
+class RunnableJob(Protocol):
+    """What an executor needs to know of a job: its key (and it must pickle)."""
+
+    @property
+    def key(self) -> str: ...
+
+
 @dataclass(frozen=True)
 class JobOutcome:
-    """What an executor hands back for one job."""
+    """What an executor hands back for one job: a result or an error."""
 
     key: str
     result: Any | None = None
@@ -285,30 +327,73 @@ class JobOutcome:
     traceback: str | None = None
 
 
-class Executor(ABC):
-    """Runs jobs (picklable) and hands back each outcome as soon as it is known.
+#: ``on_progress(key, phase, done, total)``.
+ProgressSink = Callable[[str, str, int, int], None]
 
-    An executor that runs jobs in this process (``in_process = True``) is given a
-    ``run_job`` bound to the caller's plugin registry; others rebuild the registry from
-    the installed entry points in each worker.
+JobT = TypeVar("JobT", bound=RunnableJob)
+
+
+class Executor(ABC):
+    """Runs jobs and hands back each outcome as soon as it is known.
+
+    ``run_job(job, reporter)`` never raises for a failing job (it returns an outcome with
+    the error); it must run with one BLAS thread. An executor that runs jobs in this
+    process (``in_process = True``) is given a ``run_job`` bound to the caller's plugin
+    registry; others rebuild the registry from the installed entry points in each worker.
     """
 
     in_process: bool = False
 
     @abstractmethod
-    def run(self, jobs: Sequence[Any], run_job: Callable[..., Any],
-            on_outcome: Callable[[JobOutcome], None],
-            on_progress: Callable[[str, str, int, int], None]) -> None:
-        """Call ``run_job(job, reporter)`` for every job; report each outcome and progress.
+    def run(self, jobs: Sequence[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
+            on_outcome: Callable[[JobOutcome], None], on_progress: ProgressSink) -> None:
+        """Call ``run_job`` for every job; report each outcome exactly once, and progress.
 
-        ``on_progress(key, phase, done, total)``; ``on_outcome`` is called in the
-        caller's process. On KeyboardInterrupt, stop promptly and re-raise.
+        ``on_outcome`` is called in the caller's process. On KeyboardInterrupt, stop
+        promptly, hand back what had finished, and re-raise.
         """
 
 
-@dataclass(frozen=True)
-class ExecutorOptions:
-    """Executor settings from the command line."""
+# --- registration ------------------------------------------------------------------------
 
-    workers: int = 1
+P = TypeVar("P", bound=Params)
 
+
+class BackendRegistrar(Protocol):
+    """``register(name, factory, params=Model, description=...)`` for backends."""
+
+    def __call__(self, name: str, factory: Callable[[P, BackendContext], Backend], *,
+                 params: type[P], description: str = "") -> None: ...
+
+
+class PerturbationRegistrar(Protocol):
+    """``register(name, factory, params=Model, description=...)`` for perturbations."""
+
+    def __call__(self, name: str, factory: Callable[[P, PerturbationContext], Perturbation],
+                 *, params: type[P], description: str = "") -> None: ...
+
+
+class ControllerRegistrar(Protocol):
+    """``register(name, factory, params=Model, description=...)`` for controllers."""
+
+    def __call__(self, name: str, factory: Callable[[P, ControllerContext], Controller], *,
+                 params: type[P], description: str = "") -> None: ...
+
+
+class TextureSetRegistrar(Protocol):
+    """``register(name, factory, params=Model, description=..., argument=field)``.
+
+    ``argument`` names the field that ``"name:VALUE"`` in a scenario sets (e.g. a
+    folder's ``path``); a set without one takes no argument.
+    """
+
+    def __call__(self, name: str, factory: Callable[[P, TextureSetContext], TextureSet], *,
+                 params: type[P], description: str = "", argument: str | None = None
+                 ) -> None: ...
+
+
+class ExecutorRegistrar(Protocol):
+    """``register(name, factory, params=Model, description=...)`` for executors."""
+
+    def __call__(self, name: str, factory: Callable[[P, ExecutorContext], Executor], *,
+                 params: type[P], description: str = "") -> None: ...

@@ -22,12 +22,13 @@ def parse_value(text: str) -> Any:
         return text
 
 
-def parse_assignment(text: str) -> tuple[str, Any]:
+def parse_assignment(text: str, option: str = "--set") -> tuple[str, Any]:
     """``"a.b=1"`` -> ``("a.b", 1)``."""
     key, sep, value = text.partition("=")
     if not sep or not key.strip():
-        raise ScenarioError(f"--set {text!r}: expected KEY=VALUE, e.g. "
-                            f"--set protocol.train.iterations=2000")
+        example = ("--set protocol.train.iterations=2000" if option == "--set"
+                   else f"{option} address=auto")
+        raise ScenarioError(f"{option} {text!r}: expected KEY=VALUE, e.g. {example}")
     return key.strip(), parse_value(value.strip())
 
 

@@ -13,63 +13,59 @@ import platform
 import tempfile
 import time
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import TypeVar
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from vbench import startfiles
 from vbench.api import (
-    LEARNED_PREFIX,
-    RESTORING,
     Backend,
+    BackendContext,
     ComponentError,
     Controller,
     ControllerContext,
     JobOutcome,
     JobReporter,
+    Params,
+    PerturbationContext,
 )
-from vbench.metrics import evaluation_metrics, training_metrics
+from vbench.jobs import JobResult, JobSpec
+from vbench.metrics import LEARNED_PREFIX, evaluation_metrics, training_metrics
 from vbench.observation import Eyes, ScheduledPerturbation
 from vbench.plugins import Registry, default_registry
-from vbench.protocol import PhaseRecord, make_schedule, run_phase
-from vbench.scenario import Job, load_texture_set
-from vbench.schema import EvalConfig, TrainConfig
+from vbench.protocol import PhaseRecord, ProgressCallback, make_schedule, run_phase
+from vbench.schema import TrainConfig
+from vbench.textures import load_texture_set
 
 TEST_STREAM = 2**31
+#: Seed streams of a job's components beside the schedule's (0) and the controller's (1).
+BACKEND_STREAM, PERTURBATION_STREAM = 2, 3
 STATE_FILE = "controller_state"
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
 class JobSeeds:
+    """The independent seed streams of a job."""
+
     schedule: np.random.SeedSequence
     controller: np.random.SeedSequence
+    backend: np.random.SeedSequence
+    perturbations: np.random.SeedSequence
     test: np.random.SeedSequence
 
 
 def job_seeds(root: int, index: int) -> JobSeeds:
     schedule, controller = np.random.SeedSequence(root, spawn_key=(index,)).spawn(2)
-    return JobSeeds(schedule, controller, np.random.SeedSequence(root, spawn_key=(TEST_STREAM,)))
-
-
-@dataclass
-class JobResult:
-    """Metrics, per-iteration series and artifact files of a finished job."""
-
-    metrics: dict[str, float]
-    series: dict[str, np.ndarray]
-    artifacts: dict[str, bytes] = field(default_factory=dict)
-    versions: dict[str, str] = field(default_factory=dict)
-    duration_s: float = 0.0
-    timing: dict[str, float] = field(default_factory=dict)
-
-
-def _build(registry: Registry, kind: str, config: dict[str, Any], *args: Any,
-           context: dict[str, Any] | None = None) -> Any:
-    spec = registry.get(kind, config["name"])
-    return spec.factory(spec.validate(config["params"], context), *args)
+    return JobSeeds(schedule, controller,
+                    np.random.SeedSequence(root, spawn_key=(index, BACKEND_STREAM)),
+                    np.random.SeedSequence(root, spawn_key=(index, PERTURBATION_STREAM)),
+                    np.random.SeedSequence(root, spawn_key=(TEST_STREAM,)))
 
 
 @dataclass
@@ -81,25 +77,33 @@ class Components:
     controller: Controller
 
 
-def build_components(config: dict[str, Any], registry: Registry,
-                     controller_seed: np.random.SeedSequence,
-                     restoring: bool = False) -> Components:
-    """Build what a resolved job config names; the caller closes the backend.
+def build_components(job: JobSpec, registry: Registry, restoring: bool = False) -> Components:
+    """Build what a job names; the caller closes the backend.
 
-    ``restoring``: the caller loads the controller's stored state next, so the controller
-    neither needs nor loads what it would start from (:attr:`ControllerContext.restoring`).
+    ``restoring``: the caller loads the controller's stored state next, so every file a
+    component would start from is dropped (:mod:`vbench.startfiles`).
     """
-    backend: Backend = _build(registry, "backend", config["backend"])
+    seeds = job_seeds(job.seed.root, job.seed.index)
+    index = job.seed.index
+
+    backend_spec = registry.get("backend", job.backend.name)
+    backend: Backend = _checked(backend_spec.build(
+        _prepared(job.backend.params, index, restoring),
+        BackendContext(np.random.default_rng(seeds.backend), seeds.backend, index)), Backend,
+        f"backend '{job.backend.name}'")
     try:
-        perturbations = [
-            ScheduledPerturbation(item["name"], _build(registry, "perturbation", item,
-                                                       backend.camera), item["onset"])
-            for item in config["perturbations"]]
-        controller: Controller = _build(
-            registry, "controller", config["controller"],
-            ControllerContext(np.random.default_rng(controller_seed), controller_seed,
-                              seed_index=config["seed"]["index"], restoring=restoring),
-            context={RESTORING: restoring})
+        streams = seeds.perturbations.spawn(len(job.perturbations))
+        perturbations = []
+        for item, stream in zip(job.perturbations, streams, strict=True):
+            spec = registry.get("perturbation", item.name)
+            built = spec.build(_prepared(item.params, index, restoring), PerturbationContext(
+                backend.camera, np.random.default_rng(stream), stream, index))
+            perturbations.append(ScheduledPerturbation(item.name, built, item.onset))
+        controller_spec = registry.get("controller", job.controller.name)
+        controller: Controller = _checked(controller_spec.build(
+            _prepared(job.controller.params, index, restoring),
+            ControllerContext(np.random.default_rng(seeds.controller), seeds.controller,
+                              index)), Controller, f"controller '{job.controller.name}'")
     except BaseException:
         backend.close()
         raise
@@ -107,26 +111,36 @@ def build_components(config: dict[str, Any], registry: Registry,
                       controller)
 
 
-def run_job(job: Job, reporter: JobReporter | None = None,
+def _prepared(params: Params, seed_index: int, restoring: bool) -> Params:
+    return startfiles.without_start(params) if restoring else startfiles.for_seed(
+        params, seed_index)
+
+
+def _checked(component: T, kind: type[T], what: str) -> T:
+    if not isinstance(component, kind):
+        raise ComponentError(f"the factory of {what} returned {type(component).__name__}, "
+                             f"not a {kind.__name__}")
+    return component
+
+
+def run_job(job: JobSpec, reporter: JobReporter | None = None,
             registry: Registry | None = None) -> JobResult:
     """Train the job's controller, then test it; raise whatever a component raises."""
     registry = registry or default_registry()
-    config = job.config
-    seeds = job_seeds(config["seed"]["root"], config["seed"]["index"])
-    train_config = TrainConfig.model_validate(config["protocol"]["train"])
-    test_config = EvalConfig.model_validate(config["protocol"]["test"])
+    seeds = job_seeds(job.seed.root, job.seed.index)
+    train_config, test_config = job.protocol.train, job.protocol.test
     started = time.perf_counter()
-    parts = build_components(config, registry, seeds.controller)
+    parts = build_components(job, registry)
     backend, eyes, controller = parts.backend, parts.eyes, parts.controller
     try:
-        def progress(phase: str) -> Any:
+        def progress(phase: str) -> ProgressCallback | None:
             return None if reporter is None else (lambda d, t: reporter(phase, d, t))
 
         metrics: dict[str, float] = {}
         series: dict[str, np.ndarray] = {}
         timing: dict[str, float] = {}
         if train_config.enabled:
-            train_set = load_texture_set(registry, config["textures"]["train"])
+            train_set = load_texture_set(registry, job.textures.train)
             train_schedule = make_schedule(train_config, len(train_set),
                                            np.random.default_rng(seeds.schedule))
             train_started = time.perf_counter()
@@ -138,7 +152,7 @@ def run_job(job: Job, reporter: JobReporter | None = None,
                       train_config.iterations / max(train_seconds, 1e-9)}
             series.update(_series("train", train))
         if test_config.enabled:
-            test_set = load_texture_set(registry, config["textures"]["test"])
+            test_set = load_texture_set(registry, job.textures.test)
             test_schedule = make_schedule(test_config, len(test_set),
                                           np.random.default_rng(seeds.test))
             test = run_phase(backend, eyes, controller, test_set, test_schedule,
@@ -208,7 +222,7 @@ def versions(registry: Registry) -> dict[str, str]:
     return found
 
 
-def execute(job: Job, reporter: JobReporter | None = None,
+def execute(job: JobSpec, reporter: JobReporter | None = None,
             registry: Registry | None = None) -> JobOutcome:
     """Run a job with one BLAS thread; turn any failure into an outcome, never raise."""
     try:

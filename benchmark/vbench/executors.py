@@ -17,10 +17,18 @@ from collections.abc import Callable, Sequence
 from multiprocessing.managers import SyncManager
 from typing import Any
 
-from vbench.api import Executor, ExecutorOptions, JobOutcome
+from vbench.api import (
+    Executor,
+    ExecutorContext,
+    ExecutorRegistrar,
+    JobOutcome,
+    JobReporter,
+    JobT,
+    NoParams,
+    ProgressSink,
+)
 from vbench.hookspecs import hookimpl
 
-ProgressSink = Callable[[str, str, int, int], None]
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                     "NUMBA_NUM_THREADS")
 
@@ -30,10 +38,11 @@ class SerialExecutor(Executor):
 
     in_process = True
 
-    def __init__(self, options: ExecutorOptions | None = None) -> None:
-        self.options = options or ExecutorOptions()
+    def __init__(self, params: NoParams | None = None,
+                 context: ExecutorContext | None = None) -> None:
+        self.context = context or ExecutorContext()
 
-    def run(self, jobs: Sequence[Any], run_job: Callable[..., Any],
+    def run(self, jobs: Sequence[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
             on_outcome: Callable[[JobOutcome], None], on_progress: ProgressSink) -> None:
         for job in jobs:
             def reporter(phase: str, done: int, total: int, key: str = job.key) -> None:
@@ -72,11 +81,12 @@ def _run_in_worker(run_job: Callable[..., Any], job: Any, channel: Any) -> Any:
 class ProcessPoolExecutor(Executor):
     """Runs jobs in ``workers`` spawned processes; a dead worker fails only its jobs."""
 
-    def __init__(self, options: ExecutorOptions | None = None) -> None:
-        self.options = options or ExecutorOptions(workers=os.cpu_count() or 1)
+    def __init__(self, params: NoParams | None = None,
+                 context: ExecutorContext | None = None) -> None:
+        self.context = context or ExecutorContext(workers=os.cpu_count() or 1)
         self._crashes: dict[str, int] = {}
 
-    def run(self, jobs: Sequence[Any], run_job: Callable[..., Any],
+    def run(self, jobs: Sequence[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
             on_outcome: Callable[[JobOutcome], None], on_progress: ProgressSink) -> None:
         pending = list(jobs)
         context = multiprocessing.get_context("spawn")
@@ -111,7 +121,7 @@ class ProcessPoolExecutor(Executor):
         At most ``workers`` jobs are in flight, so when a worker dies the jobs in
         flight are the suspects: each is retried once, then failed.
         """
-        workers = max(1, self.options.workers)
+        workers = max(1, self.context.workers)
         pool = futures.ProcessPoolExecutor(max_workers=workers, mp_context=context,
                                            initializer=_worker_init)
         queued = list(jobs)
@@ -183,7 +193,8 @@ def _pump(channel: Any, on_progress: ProgressSink, stop: threading.Event) -> Non
 
 
 @hookimpl
-def vbench_register_executors(register: Callable[..., None]) -> None:
-    register("serial", SerialExecutor, description="one job after another, in this process")
-    register("process", ProcessPoolExecutor,
+def vbench_register_executors(register: ExecutorRegistrar) -> None:
+    register("serial", SerialExecutor, params=NoParams,
+             description="one job after another, in this process")
+    register("process", ProcessPoolExecutor, params=NoParams,
              description="a local pool of spawned worker processes (--jobs N)")

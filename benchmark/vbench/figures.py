@@ -12,7 +12,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from vbench.leaderboard import group_runs, natural_key
+from vbench.api import COMMAND_PROBE
+from vbench.grouping import group_runs, natural_key
 from vbench.metrics import block_means, stimulus_errors, training_curve
 from vbench.results import ResultStore, RunRow
 
@@ -33,10 +34,10 @@ def ame_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: st
         return False
     figure, axes = plt.subplots(figsize=(8, 4.5))
     for label, group in _groups(trained).items():
-        protocol = group[0].config["protocol"]["train"]  # one configuration per group
-        period = protocol["stimulus_period"]
+        train = group[0].protocol.train  # one configuration per group
+        period = train.stimulus_period
         curves = [training_curve(store.series(run.id, "train/error"), period,
-                                 protocol["ame_window"]) for run in group]
+                                 train.ame_window) for run in group]
         length = min(len(c) for c in curves)
         stack = np.stack([c[:length] for c in curves])
         iterations = (np.arange(length) + 1) * period
@@ -66,7 +67,7 @@ def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: s
         errors = []
         for run in group:
             if "test/error" in store.series_names(run.id):
-                period = run.config["protocol"]["test"]["stimulus_period"]
+                period = run.protocol.test.stimulus_period
                 errors.append(stimulus_errors(store.series(run.id, "test/error"), period))
         if errors:
             labels.append(label)
@@ -161,7 +162,7 @@ def landscape_figure(curves: Sequence[tuple[str, str, np.ndarray, dict[str, np.n
                 mean = np.nanmean(np.stack([y for _, y in runs]), axis=0)
                 axes.plot(x, mean, color=colours[condition], lw=1.8,
                           label=f"{condition} (n={len(runs)})")
-            if "command" in name:
+            if name == COMMAND_PROBE:
                 x = curves[0][2]
                 axes.plot(x, -x, color="grey", lw=0.8, ls="--", label="ideal")
                 axes.axhline(0.0, color="grey", lw=0.4)

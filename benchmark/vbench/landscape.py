@@ -4,8 +4,8 @@ For each probe stimulus (a texture of the test set at a depth) the eyes are set 
 target + offset for every offset, and :meth:`Controller.probe` reports what the
 controller makes of the frame: for an AEC its reconstruction error per scale (the
 minimum should sit at offset 0) and the command it would give (which should cross zero
-there, downwards). A bias or a flat scale shows at a glance; MODEL.md asks for exactly
-this diagnosis of the perturbed runs.
+there, downwards). A bias or a flat scale shows at a glance: the diagnosis the perturbed
+runs need (docs/reproduction.md).
 """
 
 from __future__ import annotations

@@ -10,54 +10,17 @@ from __future__ import annotations
 import csv
 import html
 import io
-import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-import numpy as np
-
-from vbench.api import LEARNED_PREFIX
-from vbench.metrics import training_curve
+from vbench.grouping import group_runs
+from vbench.metrics import LEARNED_PREFIX, Estimate, bootstrap_mean, training_curve
 from vbench.results import ResultStore, RunRow
-from vbench.scenario import job_key
 
 #: Training iterations at which the AME curve is reported (if the run is that long).
 CHECKPOINTS = (10_000, 50_000)
 COLUMNS = ("ame_final", "tail_mean", "tail_median", "test_median", "test_q1", "test_q3",
            "ame_final_raw", "test_median_raw")
-BOOTSTRAP_SAMPLES = 4000
-
-
-@dataclass(frozen=True)
-class Estimate:
-    """A mean over seeds and its bootstrap confidence interval."""
-
-    mean: float
-    low: float
-    high: float
-    count: int
-
-    def format(self, digits: int = 2) -> str:
-        if self.count == 0:
-            return "-"
-        if self.count == 1:
-            return f"{self.mean:.{digits}f}"
-        return f"{self.mean:.{digits}f} [{self.low:.{digits}f}, {self.high:.{digits}f}]"
-
-
-def bootstrap_mean(values: Sequence[float], samples: int = BOOTSTRAP_SAMPLES,
-                   confidence: float = 0.95, seed: int = 0) -> Estimate:
-    """The mean of ``values`` with a percentile-bootstrap interval (NaNs dropped)."""
-    data = np.asarray([v for v in values if v is not None and np.isfinite(v)], dtype=float)
-    if data.size == 0:
-        return Estimate(float("nan"), float("nan"), float("nan"), 0)
-    if data.size == 1:
-        return Estimate(float(data[0]), float(data[0]), float(data[0]), 1)
-    rng = np.random.default_rng(seed)
-    means = data[rng.integers(0, data.size, size=(samples, data.size))].mean(axis=1)
-    tail = (1.0 - confidence) / 2.0
-    low, high = np.quantile(means, [tail, 1.0 - tail])
-    return Estimate(float(data.mean()), float(low), float(high), int(data.size))
 
 
 @dataclass
@@ -79,44 +42,14 @@ def checkpoint_values(store: ResultStore, run: RunRow) -> dict[str, float]:
     """The AME curve of a run at the checkpoints its length reaches."""
     if not run.trained:
         return {}
-    protocol = run.config["protocol"]["train"]
-    period = protocol["stimulus_period"]
-    curve = training_curve(store.series(run.id, "train/error"), period, protocol["ame_window"])
+    train = run.protocol.train
+    period = train.stimulus_period
+    curve = training_curve(store.series(run.id, "train/error"), period, train.ame_window)
     values = {}
     for iteration in CHECKPOINTS:
-        if iteration < protocol["iterations"]:  # the end is ame_final
+        if iteration < train.iterations:  # the end is ame_final
             values[f"ame_{iteration // 1000}k"] = float(curve[iteration // period - 1])
     return values
-
-
-def natural_key(text: str) -> list[object]:
-    """Sort 'blur4' before 'blur16': digit runs compare as numbers."""
-    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", text)]
-
-
-def variant(run: RunRow) -> str:
-    """A hash of a run's config but for its seed: runs pool only if it matches."""
-    return job_key({key: value for key, value in run.config.items() if key != "seed"})[:8]
-
-
-def group_runs(runs: Iterable[RunRow]) -> list[tuple[str, str, str, list[RunRow]]]:
-    """(scenario, condition label, controller, runs): the seeds of one configuration each.
-
-    Runs of one condition and controller that differ otherwise (e.g. by ``--set``) are
-    kept apart, their condition labelled ``condition [variant]``.
-    """
-    groups: dict[tuple[str, str, str, str], list[RunRow]] = {}
-    for run in runs:
-        groups.setdefault((run.scenario, run.condition, run.controller, variant(run)),
-                          []).append(run)
-    labels = [key[:3] for key in groups]
-    out = []
-    for (scenario, condition, controller, config), members in sorted(
-            groups.items(), key=lambda item: (item[0][0], natural_key(item[0][1]))):
-        if labels.count((scenario, condition, controller)) > 1:
-            condition = f"{condition} [{config}]"
-        out.append((scenario, condition, controller, members))
-    return out
 
 
 def build_rows(store: ResultStore, scenarios: Iterable[str] | None = None) -> list[Row]:

@@ -8,7 +8,14 @@ iterations, and only its last observation (the 9th iteration after its onset, wh
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
+
 import numpy as np
+
+#: The prefix under which a run's metrics keep its controller's ``summary()``.
+LEARNED_PREFIX = "learned/"
+BOOTSTRAP_SAMPLES = 4000
 
 
 def stimulus_errors(errors: np.ndarray, period: int) -> np.ndarray:
@@ -85,3 +92,35 @@ def block_means(values: np.ndarray, block: int) -> np.ndarray:
     totals = np.where(finite, blocks, 0.0).sum(axis=1)
     counts = finite.sum(axis=1)
     return np.where(counts > 0, totals / np.maximum(counts, 1), np.nan)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A mean over seeds and its bootstrap confidence interval."""
+
+    mean: float
+    low: float
+    high: float
+    count: int
+
+    def format(self, digits: int = 2) -> str:
+        if self.count == 0:
+            return "-"
+        if self.count == 1:
+            return f"{self.mean:.{digits}f}"
+        return f"{self.mean:.{digits}f} [{self.low:.{digits}f}, {self.high:.{digits}f}]"
+
+
+def bootstrap_mean(values: Sequence[float], samples: int = BOOTSTRAP_SAMPLES,
+                   confidence: float = 0.95, seed: int = 0) -> Estimate:
+    """The mean of ``values`` with a percentile-bootstrap interval (NaNs dropped)."""
+    data = np.asarray([v for v in values if v is not None and np.isfinite(v)], dtype=float)
+    if data.size == 0:
+        return Estimate(float("nan"), float("nan"), float("nan"), 0)
+    if data.size == 1:
+        return Estimate(float(data[0]), float(data[0]), float(data[0]), 1)
+    rng = np.random.default_rng(seed)
+    means = data[rng.integers(0, data.size, size=(samples, data.size))].mean(axis=1)
+    tail = (1.0 - confidence) / 2.0
+    low, high = np.quantile(means, [tail, 1.0 - tail])
+    return Estimate(float(data.mean()), float(low), float(high), int(data.size))

@@ -23,7 +23,8 @@ from typing import Any
 import numpy as np
 
 from vbench.errors import VbenchError
-from vbench.scenario import Job
+from vbench.jobs import JobResult, JobSpec, Provenance
+from vbench.schema import ProtocolConfig
 
 SCHEMA_VERSION = 2
 SCHEMA = """
@@ -91,9 +92,14 @@ class RunRow:
     finished_at: str | None
 
     @property
+    def protocol(self) -> ProtocolConfig:
+        """The run's protocol, typed (the stored form leaves out what defaults)."""
+        return ProtocolConfig.model_validate(self.config["protocol"])
+
+    @property
     def trained(self) -> bool:
         """Whether the run had a training phase (a test-only run has none)."""
-        return bool(self.config["protocol"]["train"].get("enabled", True))
+        return self.protocol.train.enabled
 
 
 def _now() -> str:
@@ -151,16 +157,15 @@ class ResultStore:
         rows = self._db.execute("SELECT job_key FROM runs WHERE status = 'finished'")
         return {key for (key,) in rows}
 
-    def _upsert(self, job: Job, scenario_file: str, **columns: Any) -> int:
-        config = job.config
+    def _upsert(self, job: JobSpec, provenance: Provenance, **columns: Any) -> int:
         values = {
-            "job_key": job.key, "scenario": job.scenario, "scenario_file": scenario_file,
-            "condition_id": job.condition, "controller": job.controller,
-            "controller_plugin": config["controller"]["name"],
-            "backend": config["backend"]["name"], "seed_index": job.seed_index,
-            "root_seed": config["seed"]["root"],
-            "config_json": json.dumps(config, sort_keys=True), "host": socket.gethostname(),
-            **columns}
+            "job_key": job.key, "scenario": job.scenario,
+            "scenario_file": provenance.scenario_file, "condition_id": job.condition,
+            "controller": job.label, "controller_plugin": job.controller.name,
+            "backend": job.backend.name, "seed_index": job.seed.index,
+            "root_seed": job.seed.root,
+            "config_json": json.dumps(job.canonical(), sort_keys=True),
+            "host": socket.gethostname(), "git_revision": provenance.git_revision, **columns}
         names = ", ".join(values)
         marks = ", ".join("?" for _ in values)
         updates = ", ".join(f"{name} = excluded.{name}" for name in values if name != "job_key")
@@ -170,35 +175,33 @@ class ResultStore:
                                      (job.key,)).fetchone()
         return int(run_id)
 
-    def record_finished(self, job: Job, scenario_file: str, git_revision: str | None,
-                        metrics: dict[str, float], series: dict[str, np.ndarray],
-                        artifacts: dict[str, bytes], versions: dict[str, str],
-                        duration_s: float, timing: dict[str, float] | None = None) -> int:
+    def record_finished(self, job: JobSpec, result: JobResult, provenance: Provenance) -> int:
         """Store a finished run with its series and files, in one transaction."""
         with self._db:
             run_id = self._upsert(
-                job, scenario_file, status="finished", metrics_json=json.dumps(metrics),
-                versions_json=json.dumps(versions, sort_keys=True),
-                timing_json=json.dumps(timing or {}), git_revision=git_revision,
-                error=None, traceback=None, finished_at=_now(), duration_s=duration_s)
+                job, provenance, status="finished", metrics_json=json.dumps(result.metrics),
+                versions_json=json.dumps(result.versions, sort_keys=True),
+                timing_json=json.dumps(result.timing), error=None, traceback=None,
+                finished_at=_now(), duration_s=result.duration_s)
             self._db.execute("DELETE FROM series WHERE run_id = ?", (run_id,))
             self._db.execute("DELETE FROM artifacts WHERE run_id = ?", (run_id,))
             self._db.executemany(
                 "INSERT INTO series VALUES (?, ?, ?, ?, ?)",
                 [(run_id, name, str(array.dtype), int(array.size),
                   zlib.compress(np.ascontiguousarray(array).tobytes(), 6))
-                 for name, array in series.items()])
+                 for name, array in result.series.items()])
             self._db.executemany("INSERT INTO artifacts VALUES (?, ?, ?)",
-                                 [(run_id, name, data) for name, data in artifacts.items()])
+                                 [(run_id, name, data) for name, data in
+                                  result.artifacts.items()])
         return run_id
 
-    def record_failed(self, job: Job, scenario_file: str, git_revision: str | None,
-                      error: str, traceback: str | None) -> None:
+    def record_failed(self, job: JobSpec, provenance: Provenance, error: str,
+                      traceback: str | None) -> None:
         """Store a failed run (a rerun retries it); drops what a previous attempt left."""
         with self._db:
-            run_id = self._upsert(job, scenario_file, status="failed", error=error,
-                                  traceback=traceback, git_revision=git_revision,
-                                  metrics_json=None, finished_at=_now(), duration_s=None)
+            run_id = self._upsert(job, provenance, status="failed", error=error,
+                                  traceback=traceback, metrics_json=None, finished_at=_now(),
+                                  duration_s=None)
             self._db.execute("DELETE FROM series WHERE run_id = ?", (run_id,))
             self._db.execute("DELETE FROM artifacts WHERE run_id = ?", (run_id,))
 

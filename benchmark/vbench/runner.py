@@ -27,11 +27,13 @@ from rich.progress import (
 )
 
 import vbench
-from vbench.api import ExecutorOptions, JobOutcome
-from vbench.jobs import JobResult, execute
+from vbench.api import Executor, ExecutorContext, JobOutcome, Params
+from vbench.errors import ComponentError
+from vbench.execution import execute
+from vbench.jobs import JobResult, JobSpec, Provenance
 from vbench.plugins import Registry
 from vbench.results import ResultStore
-from vbench.scenario import Job, Scenario
+from vbench.scenario import Scenario
 
 HEADLINE_METRICS = ("ame_final", "tail_median", "test_median")
 
@@ -66,10 +68,10 @@ def git_revision() -> str | None:
     return head.strip() + ("-dirty" if dirty.strip() else "")
 
 
-def artifact_directory(store: ResultStore, job: Job) -> Path:
+def artifact_directory(store: ResultStore, job: JobSpec) -> Path:
     """Where a run's files go: beside the database, by scenario, condition, controller, seed."""
-    return (store.path.parent / "artifacts" / job.scenario / job.condition / job.controller
-            / f"seed{job.seed_index}")
+    return (store.path.parent / "artifacts" / job.scenario / job.condition / job.label
+            / f"seed{job.seed.index}")
 
 
 class _ProgressView:
@@ -130,14 +132,35 @@ def deferred_interrupts() -> Iterator[None]:
             raise KeyboardInterrupt
 
 
+@dataclass(frozen=True)
+class ExecutorChoice:
+    """An executor by registered name, its validated parameters and ``--jobs``."""
+
+    name: str = "serial"
+    params: Params | None = None
+    workers: int = 1
+
+
+def make_executor(registry: Registry, choice: ExecutorChoice) -> Executor:
+    """Build the chosen executor (its parameters default to its model's defaults)."""
+    spec = registry.get("executor", choice.name)
+    params = choice.params if choice.params is not None else spec.parse({}, "executor")
+    executor = spec.build(params, ExecutorContext(workers=choice.workers))
+    if not isinstance(executor, Executor):
+        raise ComponentError(f"executor '{choice.name}' built a {type(executor).__name__}, "
+                             f"not an Executor")
+    return executor
+
+
 def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
-                 executor: str = "serial", workers: int = 1, console: Console | None = None,
+                 executor: Executor | None = None, console: Console | None = None,
                  show_progress: bool = True) -> RunSummary:
     """Run every unfinished job of ``scenario``; store each outcome as it arrives.
 
     Components are built from ``registry`` by an in-process executor, and from the
     installed entry points in the workers of any other.
     """
+    runner = executor or make_executor(registry, ExecutorChoice())
     console = console or Console(stderr=True, soft_wrap=True)
     jobs = scenario.jobs()
     finished = store.finished_keys()
@@ -148,10 +171,8 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
                   f"{scenario.seeds} seed(s)); {summary.skipped} already finished")
     if not todo:
         return summary
-    spec = registry.get("executor", executor)
-    runner = spec.factory(ExecutorOptions(workers=workers))
     run_job = functools.partial(execute, registry=registry) if runner.in_process else execute
-    revision = git_revision()
+    provenance = Provenance(scenario.path, git_revision())
     by_key = {job.key: job for job in todo}
 
     with _ProgressView(console, len(todo), show_progress and console.is_terminal) as view:
@@ -162,13 +183,13 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
             view.finish(job.key)
             with deferred_interrupts():
                 if outcome.error is None and isinstance(outcome.result, JobResult):
-                    _store_result(store, scenario, job, outcome.result, revision, console)
+                    _store_result(store, job, outcome.result, provenance, console)
                     summary.finished += 1
                     console.print(f"[green]done[/] {job.title}: {_headline(outcome.result)} "
                                   f"({outcome.result.duration_s:.1f} s)")
                 else:
-                    store.record_failed(job, scenario.path, revision,
-                                        outcome.error or "failed", outcome.traceback)
+                    store.record_failed(job, provenance, outcome.error or "failed",
+                                        outcome.traceback)
                     summary.failed += 1
                     console.print(f"[red]failed[/] {job.title}: {outcome.error}")
 
@@ -176,8 +197,8 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
     return summary
 
 
-def _store_result(store: ResultStore, scenario: Scenario, job: Job, result: JobResult,
-                  revision: str | None, console: Console) -> None:
+def _store_result(store: ResultStore, job: JobSpec, result: JobResult,
+                  provenance: Provenance, console: Console) -> None:
     """Write the run's files beside the database, then the run itself (its files too)."""
     if result.artifacts:
         directory = artifact_directory(store, job)
@@ -188,8 +209,7 @@ def _store_result(store: ResultStore, scenario: Scenario, job: Job, result: JobR
         except OSError as exc:
             console.print(f"[yellow]warning[/] {job.title}: could not write its files to "
                           f"{directory} ({exc}); they are in the database")
-    store.record_finished(job, scenario.path, revision, result.metrics, result.series,
-                          result.artifacts, result.versions, result.duration_s, result.timing)
+    store.record_finished(job, result, provenance)
 
 
 def _headline(result: JobResult) -> str:

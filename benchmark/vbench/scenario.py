@@ -19,41 +19,35 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ValidationError
+from pydantic import ValidationError
 
-from vbench.api import TextureSet
+from vbench import startfiles
 from vbench.dotted import deep_merge, flatten, parse_assignment, set_dotted
 from vbench.errors import ComponentError, ScenarioError
-from vbench.plugins import Registry
-from vbench.schema import CONDITION_SECTIONS, ScenarioDocument
+from vbench.jobs import (
+    ConditionSpec,
+    Configured,
+    ControllerChoice,
+    JobSpec,
+    PerturbationChoice,
+    SeedChoice,
+    TextureChoices,
+)
+from vbench.plugins import Kind, Registry
+from vbench.schema import CONDITION_SECTIONS, ComponentConfig, ScenarioDocument
+from vbench.textures import load_texture_set, texture_choice
 from vbench.validation import describe_errors, did_you_mean
 
 DEFAULT_CONDITION = "default"
 
 
 @dataclass(frozen=True)
-class Job:
-    """One run: a condition, a controller and a seed, with its fully resolved config."""
-
-    key: str
-    scenario: str
-    condition: str
-    controller: str
-    seed_index: int
-    config: dict[str, Any]
-
-    @property
-    def title(self) -> str:
-        return f"{self.condition} / {self.controller} / seed {self.seed_index}"
-
-
-@dataclass(frozen=True)
 class Condition:
-    """A point of the scenario's grid: its id, what it changed, and its resolved config."""
+    """A point of the scenario's grid: its id, what it changed, and what it resolves to."""
 
     id: str
     assignments: dict[str, Any]
-    config: dict[str, Any]
+    spec: ConditionSpec
 
 
 @dataclass(frozen=True)
@@ -68,26 +62,16 @@ class Scenario:
     conditions: tuple[Condition, ...]
     overrides: tuple[str, ...] = field(default=())
 
-    def jobs(self) -> list[Job]:
+    def jobs(self) -> list[JobSpec]:
         """Every job, in a stable order: condition, controller, seed."""
-        jobs = []
-        for condition in self.conditions:
-            for controller in condition.config["controllers"]:
-                for index in range(self.seeds):
-                    config = {key: value for key, value in condition.config.items()
-                              if key != "controllers"}
-                    config.update(scenario=self.name, condition=condition.id,
-                                  controller=controller,
-                                  seed={"root": self.seed, "index": index})
-                    jobs.append(Job(job_key(config), self.name, condition.id,
-                                    controller["label"], index, config))
-        return jobs
-
-
-def job_key(config: dict[str, Any]) -> str:
-    """A stable hash of a job's resolved config: the identity used to resume."""
-    canonical = json.dumps(config, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(canonical.encode()).hexdigest()[:20]
+        return [JobSpec(scenario=self.name, condition=condition.id,
+                        backend=condition.spec.backend, textures=condition.spec.textures,
+                        protocol=condition.spec.protocol,
+                        perturbations=condition.spec.perturbations, controller=controller,
+                        seed=SeedChoice(self.seed, index))
+                for condition in self.conditions
+                for controller in condition.spec.controllers
+                for index in range(self.seeds)]
 
 
 def read_toml(path: Path) -> dict[str, Any]:
@@ -127,19 +111,20 @@ def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<s
         raise ScenarioError("\n".join(_dedupe([str(exc), *extra]))) from None
     name = document.scenario.name or _name_from(source)
     conditions = []
-    seen: dict[str, dict[str, Any]] = {}
+    seen: set[str] = set()
     problems: list[str] = []
     for condition_id, assignments, condition_raw in _expand(raw, document, source):
         where = f" [condition {condition_id}]"
         if condition_id in seen:
             raise ScenarioError(f"{source}{where}: two conditions share the id "
                                 f"'{condition_id}'; name them apart")
+        seen.add(condition_id)
         try:
-            resolved = _resolve(_validate_document(condition_raw, source, where), registry)
+            resolved = _resolve(_validate_document(condition_raw, source, where), registry,
+                                document.scenario.seeds)
         except _Problems as exc:
             problems.extend(f"{source}{where}: {line}" for line in exc.lines)
             continue
-        seen[condition_id] = resolved
         conditions.append(Condition(condition_id, assignments, resolved))
     if problems:
         raise ScenarioError("\n".join(_dedupe(problems)))
@@ -250,8 +235,8 @@ def _format_value(value: Any) -> str:
         return "none"
     if isinstance(value, list) and all(isinstance(v, dict) and "name" in v for v in value):
         return "+".join(_component_slug(v) for v in value)
-    digest = hashlib.sha1(json.dumps(value, sort_keys=True).encode()).hexdigest()[:8]
-    return digest
+    # the first 8 hex digits of the SHA-1 of Python's default JSON form: part of job keys
+    return hashlib.sha1(json.dumps(value, sort_keys=True).encode()).hexdigest()[:8]
 
 
 def _component_slug(component: dict[str, Any]) -> str:
@@ -263,57 +248,59 @@ def _component_slug(component: dict[str, Any]) -> str:
 
 # --- components --------------------------------------------------------------------------
 
-def _resolve(document: ScenarioDocument, registry: Registry) -> dict[str, Any]:
-    """The JSON config of a condition, every component's params validated by its plugin."""
+def _resolve(document: ScenarioDocument, registry: Registry, seeds: int) -> ConditionSpec:
+    """A condition's components, each one's params validated by its plugin."""
     problems: list[str] = []
 
-    def params(kind: str, location: str, name: str, raw: dict[str, Any]) -> dict[str, Any]:
+    def configured(kind: Kind, location: str, config: ComponentConfig) -> Configured | None:
         try:
-            spec = registry.get(kind, name)
+            spec = registry.get(kind, config.name)
         except ComponentError as exc:
             problems.append(f"{location}.name: {exc}")
-            return raw
+            return None
         try:
-            model: BaseModel = spec.validate(raw)
+            params = spec.validate(config.params)
         except ValidationError as exc:
             problems.extend(describe_errors(exc, spec.params, prefix=(*location.split("."),
                                                                       "params")))
-            return raw
-        return model.model_dump(mode="json")
+            return None
+        for key, path in startfiles.missing(params, seeds):
+            problems.append(f"{location}.params.{key}: no such file: {path}")
+        return Configured(config.name, params)
 
+    textures = {}
     for role in ("train", "test"):
         try:
-            load_texture_set(registry, getattr(document.textures, role))
+            choice = texture_choice(registry, getattr(document.textures, role),
+                                    f"textures.{role}")
+            load_texture_set(registry, choice)
+            textures[role] = choice
         except ComponentError as exc:
             problems.append(f"textures.{role}: {exc}")
-    config: dict[str, Any] = {
-        "backend": {"name": document.backend.name,
-                    "params": params("backend", "backend", document.backend.name,
-                                     document.backend.params)},
-        "textures": document.textures.model_dump(mode="json"),
-        "protocol": document.protocol.model_dump(mode="json"),
-        "perturbations": [
-            {"name": p.name, "onset": p.onset,
-             "params": params("perturbation", f"perturbations.{i}", p.name, p.params)}
-            for i, p in enumerate(document.perturbations)],
-        "controllers": [
-            {"name": c.name, "label": c.display_label,
-             "params": params("controller", f"controllers.{i}", c.name, c.params)}
-            for i, c in enumerate(document.controllers)],
-    }
-    train_iterations = document.protocol.train.iterations
-    for index, perturbation in enumerate(document.perturbations):
-        if document.protocol.train.enabled and perturbation.onset >= train_iterations:
-            problems.append(f"perturbations.{index}.onset: {perturbation.onset} is not before "
-                            f"the end of training ({train_iterations} iterations)")
-    if problems:
+    backend = configured("backend", "backend", document.backend)
+    perturbations = []
+    for index, item in enumerate(document.perturbations):
+        found = configured("perturbation", f"perturbations.{index}", item)
+        if found is not None:
+            perturbations.append(PerturbationChoice(found.name, found.params, item.onset))
+        if document.protocol.train.enabled and item.onset >= document.protocol.train.iterations:
+            problems.append(f"perturbations.{index}.onset: {item.onset} is not before "
+                            f"the end of training ({document.protocol.train.iterations} "
+                            f"iterations)")
+    controllers = []
+    for index, item in enumerate(document.controllers):
+        found = configured("controller", f"controllers.{index}", item)
+        if found is not None:
+            controllers.append(ControllerChoice(found.name, found.params, item.display_label))
+    if problems or backend is None:
         raise _Problems(problems)
-    return config
+    return ConditionSpec(backend, TextureChoices(textures["train"], textures["test"]),
+                         document.protocol, tuple(perturbations), tuple(controllers))
 
 
 def _component_problems(raw: dict[str, Any], registry: Registry) -> list[str]:
     """Best-effort plugin checks of a document whose core schema did not validate."""
-    entries: list[tuple[str, str, Any]] = [("backend", "backend", raw.get("backend"))]
+    entries: list[tuple[Kind, str, Any]] = [("backend", "backend", raw.get("backend"))]
     for kind, section in (("perturbation", "perturbations"), ("controller", "controllers")):
         items = raw.get(section)
         if isinstance(items, list):
@@ -338,21 +325,13 @@ def _component_problems(raw: dict[str, Any], registry: Registry) -> list[str]:
     if isinstance(textures, dict):
         for role in ("train", "test"):
             reference = textures.get(role)
-            if isinstance(reference, str):
+            if isinstance(reference, str | dict):
                 try:
-                    load_texture_set(registry, reference)
-                except ComponentError as exc:
+                    load_texture_set(registry, texture_choice(registry, reference,
+                                                              f"textures.{role}"))
+                except (ComponentError, ValidationError, TypeError) as exc:
                     problems.append(f"textures.{role}: {exc}")
     return problems
-
-
-def load_texture_set(registry: Registry, reference: str) -> TextureSet:
-    """The texture set named ``"name"`` or ``"name:argument"``."""
-    name, _, argument = reference.partition(":")
-    texture_set = registry.get("texture_set", name).factory(argument or None)
-    if not isinstance(texture_set, TextureSet) or len(texture_set) == 0:
-        raise ComponentError(f"texture set '{reference}' is empty")
-    return texture_set
 
 
 def _dedupe(lines: list[str]) -> list[str]:

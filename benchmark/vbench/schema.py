@@ -41,10 +41,11 @@ class ControllerConfig(ComponentConfig):
 
 
 class TexturesConfig(StrictModel):
-    """Texture sets by name (``"name"`` or ``"name:argument"``, e.g. ``"folder:/data"``)."""
+    """Texture sets: ``"name"``, ``"name:argument"`` (e.g. ``"folder:/data"``) or a table
+    ``{ name = "folder", params = { path = "/data" } }``."""
 
-    train: str = "natural"
-    test: str = "natural-holdout"
+    train: str | ComponentConfig = "natural"
+    test: str | ComponentConfig = "natural-holdout"
 
 
 class PhaseConfig(StrictModel):
@@ -77,12 +78,9 @@ class PhaseConfig(StrictModel):
 
 
 class TrainConfig(PhaseConfig):
-    """Online learning (MODEL.md's schedule), scored by the AME of eq. 8."""
+    """Online learning (the paper's schedule, docs/model.md), scored by the AME of eq. 8."""
 
-    # left out of a stored config when true, so jobs stored before it existed keep their
-    # keys (and a rerun resumes them)
-    enabled: bool = Field(True, exclude_if=lambda enabled: enabled,
-                          description="train before the test (false: only test, e.g. a "
+    enabled: bool = Field(True, description="train before the test (false: only test, e.g. a "
                                       "controller started from a stored state)")
     iterations: int = Field(100_000, ge=1, le=100_000_000)
     texture_period: int = Field(10, ge=1)

@@ -15,7 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
-from vbench.api import ComponentError, Controller, ControllerContext, StereoFrame
+from vbench.api import (
+    COMMAND_PROBE,
+    PAPER_ACTIONS_DEG,
+    ComponentError,
+    Controller,
+    ControllerContext,
+    StereoFrame,
+)
 from vbench_aec.actor_critic import NaturalActorCritic, Rates
 from vbench_aec.coder import SparseCoder
 from vbench_aec.figures import write_bases_image
@@ -34,7 +41,7 @@ class AEC(Controller):
     def __init__(self, params: AECParams, context: ControllerContext) -> None:
         self.params = params
         self.rng = context.rng
-        self.actions = np.asarray(params.actions_deg or context.actions_deg, dtype=np.float64)
+        self.actions = np.asarray(params.actions_deg or PAPER_ACTIONS_DEG, dtype=np.float64)
         self.scales = (Scale("coarse", params.coarse_window, params.coarse_levels,
                              params.patch_size, params.coarse_stride),
                        Scale("fine", params.fine_window, 0, params.patch_size,
@@ -55,8 +62,8 @@ class AEC(Controller):
             self.rng, params.actor_init, params.critic_init)
         self.training = True
         self._diagnostics: dict[str, float] = {}
-        if params.init_state and not context.restoring:  # else a stored state comes next
-            self.load_state(Path(params.init_state.replace("{seed}", str(context.seed_index))))
+        if params.init_state:  # the core has expanded '{seed}' (vbench.api.StartsFrom)
+            self.load_state(Path(params.init_state))
 
     @classmethod
     def from_params(cls, params: AECParams, context: ControllerContext) -> AEC:
@@ -98,7 +105,7 @@ class AEC(Controller):
         state, errors = self.encode(frame)
         probabilities = self.learner.probabilities(state)
         return {"error_coarse": errors[0], "error_fine": errors[1],
-                "command_deg": float(self.actions[int(np.argmax(probabilities))]),
+                COMMAND_PROBE: float(self.actions[int(np.argmax(probabilities))]),
                 "policy_mean_deg": float(probabilities @ self.actions)}
 
     # --- state ---------------------------------------------------------------------

@@ -1,12 +1,13 @@
-"""Every hyperparameter of the intrinsically motivated coder, with MODEL.md's defaults."""
+"""Every hyperparameter of the intrinsically motivated coder, with the defaults of
+docs/model.md (the paper's, and the original code's where the paper is silent)."""
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import Annotated
 
-from pydantic import Field, ValidationInfo, model_validator
+from pydantic import Field, model_validator
 
-from vbench.api import Params, restoring
+from vbench.api import Params, StartsFrom
 
 
 class AECParams(Params):
@@ -42,7 +43,7 @@ class AECParams(Params):
     average_reward_rate: float = Field(0.01, ge=0.0, le=1.0, description="g of J update")
     xi: float = Field(0.3, ge=0.0, le=1.0,
                       description="weight of the next state's value in delta = r - J + xi v.x "
-                                  "- v.x' (MODEL.md's xi; the reward is average-reward)")
+                                  "- v.x' (the original code's xi; the reward is average-reward)")
     critic_rate: float = Field(0.4, ge=0.0, le=10.0, description="a_v")
     natural_rate: float = Field(0.4, ge=0.0, le=10.0, description="a_n (advantage weights w)")
     actor_rate: float = Field(0.4, ge=0.0, le=10.0, description="a_p")
@@ -51,15 +52,12 @@ class AECParams(Params):
     critic_init: float = Field(0.05, ge=0.0, description="v ~ U(-critic_init, critic_init)")
     freeze_policy: bool = Field(False, description="keep the actor and critic fixed")
     # state
-    init_state: str | None = Field(
+    init_state: Annotated[str | None, StartsFrom()] = Field(
         None, description="a state file written by a previous run (controller_state); "
                           "'{seed}' in the path becomes the seed index")
 
     @model_validator(mode="after")
-    def _check(self, info: ValidationInfo) -> AECParams:
-        if self.init_state and "{seed}" not in self.init_state and not restoring(info) \
-                and not Path(self.init_state).is_file():
-            raise ValueError(f"init_state: no state file at {self.init_state}")
+    def _check(self) -> AECParams:
         for name in ("coarse", "fine"):
             window, stride = getattr(self, f"{name}_window"), getattr(self, f"{name}_stride")
             reduced = -(-window // 2 ** self.coarse_levels) if name == "coarse" else window

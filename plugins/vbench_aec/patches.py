@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from vbench.api import pyramid_matrix
+from vbench.imaging import pyramid_matrix
 
 
 @numba.njit(cache=True, fastmath=True, inline="always")

@@ -16,7 +16,7 @@ from collections.abc import Mapping
 import numpy as np
 from pydantic import Field
 
-from vbench.api import PAPER_ACTIONS_DEG, Controller, Params, StereoFrame
+from vbench.api import COMMAND_PROBE, PAPER_ACTIONS_DEG, Controller, Params, StereoFrame
 
 
 class CommandParams(Params):
@@ -72,4 +72,4 @@ class DisparityController(Controller):
         """The measured disparity, its confidence and the command they give."""
         disparity, confidence = self.disparity(frame)
         return {"disparity_px": disparity, "confidence": confidence,
-                "command_deg": self.command(disparity, confidence)}
+                COMMAND_PROBE: self.command(disparity, confidence)}

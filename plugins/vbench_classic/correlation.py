@@ -75,7 +75,7 @@ class Correlation(DisparityController):
 
     def __init__(self, params: CorrelationParams, context: ControllerContext) -> None:
         self.params = params
-        self.command = VergenceCommand(params, context.actions_deg)
+        self.command = VergenceCommand(params)
         self.observation_size = (params.template + 2 * params.search, params.template)
         self._scores = np.empty(2 * params.search + 1)
 

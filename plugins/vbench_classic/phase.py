@@ -29,7 +29,7 @@ class PhaseCorrelation(DisparityController):
 
     def __init__(self, params: PhaseParams, context: ControllerContext) -> None:
         self.params = params
-        self.command = VergenceCommand(params, context.actions_deg)
+        self.command = VergenceCommand(params)
         self.observation_size = (params.window, params.window)
         hann = np.hanning(params.window)
         self.taper = np.outer(hann, hann)

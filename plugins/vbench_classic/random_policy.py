@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydantic import Field
 
-from vbench.api import Controller, ControllerContext, Params, StereoFrame
+from vbench.api import PAPER_ACTIONS_DEG, Controller, ControllerContext, Params, StereoFrame
 
 
 class RandomPolicyParams(Params):
@@ -18,7 +18,6 @@ class RandomPolicyParams(Params):
 class RandomPolicy(Controller):
     """Ignores the images; picks an action uniformly at random."""
 
-    Params = RandomPolicyParams
     observation_size = None
 
     def __init__(self, actions_deg: tuple[float, ...], rng: np.random.Generator) -> None:
@@ -27,7 +26,7 @@ class RandomPolicy(Controller):
 
     @classmethod
     def from_params(cls, params: RandomPolicyParams, context: ControllerContext) -> RandomPolicy:
-        return cls(params.actions_deg or context.actions_deg, context.rng)
+        return cls(params.actions_deg or PAPER_ACTIONS_DEG, context.rng)
 
     def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
         return float(self.actions[self.rng.integers(self.actions.size)])

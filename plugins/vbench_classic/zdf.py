@@ -56,7 +56,7 @@ class ZeroDisparityFilter(DisparityController):
 
     def __init__(self, params: ZDFParams, context: ControllerContext) -> None:
         self.params = params
-        self.command = VergenceCommand(params, context.actions_deg)
+        self.command = VergenceCommand(params)
         self.observation_size = (params.window + 2 * params.search, params.window)
         axis = np.arange(params.window) - (params.window - 1) / 2.0
         self.centre = np.exp(-(axis[:, None] ** 2 + axis[None, :] ** 2)

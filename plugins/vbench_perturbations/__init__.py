@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from vbench import hookimpl
+from vbench.api import PerturbationRegistrar
 from vbench_perturbations.blur import BlurParams, GaussianBlur
 from vbench_perturbations.rotation import (
     AngleParams,
@@ -14,7 +15,7 @@ __all__ = ["AngleParams", "BlurParams", "CameraRotation", "GaussianBlur", "Rotat
 
 
 @hookimpl
-def vbench_register_perturbations(register):  # type: ignore[no-untyped-def]
+def vbench_register_perturbations(register: PerturbationRegistrar) -> None:
     register("blur", GaussianBlur.from_params, params=BlurParams,
              description="rotationally symmetric Gaussian blur, kernel 2 ceil(3 sigma) + 1")
     register("roll", CameraRotation.roll, params=AngleParams,

@@ -14,13 +14,14 @@ from functools import lru_cache
 import numpy as np
 from pydantic import Field
 
-from vbench.api import Box, CameraModel, Params, Perturbation
+from vbench.api import Box, Params, Perturbation, PerturbationContext
 
 
 class BlurParams(Params):
     """Blur strength."""
 
-    sigma: float = Field(..., gt=0.0, le=50.0, description="standard deviation, px")
+    sigma: float = Field(..., gt=0.0, le=50.0, description="standard deviation, px",
+                         examples=[4.0])
 
 
 def kernel_radius(sigma: float) -> int:
@@ -55,7 +56,7 @@ class GaussianBlur(Perturbation):
         self.radius = kernel_radius(self.sigma)
 
     @classmethod
-    def from_params(cls, params: BlurParams, camera: CameraModel) -> GaussianBlur:
+    def from_params(cls, params: BlurParams, context: PerturbationContext) -> GaussianBlur:
         return cls(params.sigma)
 
     def source_box(self, box: Box) -> Box:

@@ -21,16 +21,8 @@ import math
 import numpy as np
 from pydantic import Field
 
-from vbench.api import (
-    Box,
-    CameraModel,
-    Params,
-    Perturbation,
-    apply_homography,
-    rotation_x,
-    rotation_y,
-    rotation_z,
-)
+from vbench.api import Box, CameraModel, Params, Perturbation, PerturbationContext
+from vbench.geometry import apply_homography, rotation_x, rotation_y, rotation_z
 from vbench_perturbations.warp import warp_cubic
 
 MAX_ANGLE_DEG = 45.0
@@ -39,7 +31,8 @@ MAX_ANGLE_DEG = 45.0
 class AngleParams(Params):
     """One rotation angle."""
 
-    angle: float = Field(..., ge=-MAX_ANGLE_DEG, le=MAX_ANGLE_DEG, description="degrees")
+    angle: float = Field(..., ge=-MAX_ANGLE_DEG, le=MAX_ANGLE_DEG, description="degrees",
+                         examples=[2.0])
 
 
 class RotationParams(Params):
@@ -64,20 +57,21 @@ class CameraRotation(Perturbation):
         self.inverse = np.linalg.inv(self.homography)
 
     @classmethod
-    def from_params(cls, params: RotationParams, camera: CameraModel) -> CameraRotation:
-        return cls(camera, params.tilt, params.pan, params.roll)
+    def from_params(cls, params: RotationParams, context: PerturbationContext
+                    ) -> CameraRotation:
+        return cls(context.camera, params.tilt, params.pan, params.roll)
 
     @classmethod
-    def tilt(cls, params: AngleParams, camera: CameraModel) -> CameraRotation:
-        return cls(camera, tilt_deg=params.angle)
+    def tilt(cls, params: AngleParams, context: PerturbationContext) -> CameraRotation:
+        return cls(context.camera, tilt_deg=params.angle)
 
     @classmethod
-    def pan(cls, params: AngleParams, camera: CameraModel) -> CameraRotation:
-        return cls(camera, pan_deg=params.angle)
+    def pan(cls, params: AngleParams, context: PerturbationContext) -> CameraRotation:
+        return cls(context.camera, pan_deg=params.angle)
 
     @classmethod
-    def roll(cls, params: AngleParams, camera: CameraModel) -> CameraRotation:
-        return cls(camera, roll_deg=params.angle)
+    def roll(cls, params: AngleParams, context: PerturbationContext) -> CameraRotation:
+        return cls(context.camera, roll_deg=params.angle)
 
     def source_box(self, box: Box) -> Box:
         xs = np.array([box.x0, box.x1 - 1, box.x0, box.x1 - 1], dtype=float)

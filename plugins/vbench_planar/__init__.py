@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from vbench import hookimpl
+from vbench.api import BackendRegistrar
 from vbench_planar.backend import PlanarBackend, PlanarParams
 
 __all__ = ["PlanarBackend", "PlanarParams"]
 
 
 @hookimpl
-def vbench_register_backends(register):  # type: ignore[no-untyped-def]
+def vbench_register_backends(register: BackendRegistrar) -> None:
     register("planar", PlanarBackend.from_params, params=PlanarParams,
              description="exact plane-induced homography renderer (fast, no GL)")

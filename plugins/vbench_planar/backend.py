@@ -19,15 +19,16 @@ from pydantic import Field, model_validator
 
 from vbench.api import (
     Backend,
+    BackendContext,
     Box,
     CameraModel,
     ComponentError,
     Eye,
     Params,
     Texture,
-    gaussian_pyramid,
-    rotation_y,
 )
+from vbench.geometry import rotation_y
+from vbench.imaging import gaussian_pyramid
 from vbench_planar.sampler import render_general, render_separable
 
 
@@ -72,7 +73,7 @@ class PlanarBackend(Backend):
         self._blend: tuple[int, float] = (0, 0.0)
 
     @classmethod
-    def from_params(cls, params: PlanarParams) -> PlanarBackend:
+    def from_params(cls, params: PlanarParams, context: BackendContext) -> PlanarBackend:
         return cls(params)
 
     # --- state ---------------------------------------------------------------------

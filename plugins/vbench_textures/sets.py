@@ -14,8 +14,10 @@ from pathlib import Path
 
 import numpy as np
 from PIL import Image, UnidentifiedImageError
+from pydantic import Field
 
-from vbench.api import ComponentError, Texture, TextureSet, central_square, to_gray
+from vbench.api import ComponentError, NoParams, Params, Texture, TextureSet, TextureSetContext
+from vbench.imaging import central_square, to_gray
 
 #: The four flower images added to the 20 campus images to make the paper's 24.
 FLOWER_IMAGES = ("flowers1.png", "flowers2.png", "flowers3.png", "flowers8.png")
@@ -57,18 +59,23 @@ def _load_files(paths: tuple[Path, ...], prefix: str) -> tuple[Texture, ...]:
     return tuple(load_texture(path, f"{prefix}/{path.name}") for path in paths)
 
 
-def natural_set(argument: str | None = None) -> TextureSet:
+class FolderParams(Params):
+    """Where the images are."""
+
+    path: str = Field(..., min_length=1, description="a folder of PNG/JPEG/TIFF/BMP images",
+                      examples=["/data/my-images"])
+
+
+def natural_set(params: NoParams, context: TextureSetContext) -> TextureSet:
     """The training set: 20 campus photographs and 4 flower-bed photographs (24)."""
-    _no_argument("natural", argument)
     root = _mvtb_images()
     paths = sorted((root / "campus").glob("*.png")) + [root / name for name in FLOWER_IMAGES]
     return TextureSet("natural", _load_files(tuple(paths), "mvtb"),
                       source="mvtb-data: images/campus/*.png + 4 of images/flowers*.png")
 
 
-def natural_textured_set(argument: str | None = None) -> TextureSet:
+def natural_textured_set(params: NoParams, context: TextureSetContext) -> TextureSet:
     """``natural`` without the five campus photographs the AEC finds hardest (19)."""
-    _no_argument("natural-textured", argument)
     root = _mvtb_images()
     everything = sorted((root / "campus").glob("*.png"))
     missing = set(HARD_CAMPUS_IMAGES) - {p.name for p in everything}
@@ -82,19 +89,16 @@ def natural_textured_set(argument: str | None = None) -> TextureSet:
                              f"{', '.join(HARD_CAMPUS_IMAGES)} + 4 of images/flowers*.png")
 
 
-def natural_holdout_set(argument: str | None = None) -> TextureSet:
+def natural_holdout_set(params: NoParams, context: TextureSetContext) -> TextureSet:
     """The test set: the 5 held-out campus photographs."""
-    _no_argument("natural-holdout", argument)
     paths = sorted((_mvtb_images() / "campus" / "holdout").glob("*.png"))
     return TextureSet("natural-holdout", _load_files(tuple(paths), "mvtb-holdout"),
                       source="mvtb-data: images/campus/holdout/*.png")
 
 
-def folder_set(argument: str | None = None) -> TextureSet:
+def folder_set(params: FolderParams, context: TextureSetContext) -> TextureSet:
     """Every image in a folder, sorted by file name."""
-    if not argument:
-        raise ComponentError("texture set 'folder' needs a path: 'folder:/path/to/images'")
-    folder = Path(argument).expanduser()
+    folder = Path(params.path).expanduser()
     if not folder.is_dir():
         raise ComponentError(f"texture folder not found: {folder}")
     paths = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
@@ -103,8 +107,3 @@ def folder_set(argument: str | None = None) -> TextureSet:
                              f"({', '.join(IMAGE_SUFFIXES)})")
     return TextureSet(f"folder:{folder}", _load_files(tuple(paths), str(folder.resolve())),
                       source=str(folder.resolve()))
-
-
-def _no_argument(name: str, argument: str | None) -> None:
-    if argument:
-        raise ComponentError(f"texture set '{name}' takes no argument (got '{name}:{argument}')")

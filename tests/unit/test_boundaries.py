@@ -9,7 +9,8 @@ from conftest import REPO
 
 CORE = REPO / "benchmark" / "vbench"
 PLUGINS = sorted((REPO / "plugins").glob("vbench_*"))
-PUBLIC = {"vbench", "vbench.api"}
+#: What a plugin may import of the core: the contracts, their helpers and the test kit.
+PUBLIC = {"vbench", "vbench.api", "vbench.imaging", "vbench.geometry", "vbench.testing"}
 
 
 def imported_modules(path: Path) -> set[str]:

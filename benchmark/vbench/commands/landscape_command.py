@@ -6,7 +6,6 @@ import csv
 import io
 import math
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -16,12 +15,13 @@ from threadpoolctl import threadpool_limits
 
 from vbench.commands.options import db_option
 from vbench.errors import VbenchError
+from vbench.api import COMMAND_PROBE
 from vbench.figures import landscape_figure
-from vbench.jobs import STATE_FILE, build_components, job_seeds
 from vbench.landscape import Landscape, offsets_from_text, probe_landscape, settling_offset
 from vbench.plugins import Registry, default_registry
+from vbench.restore import restored, stored_job
 from vbench.results import ResultStore, RunRow
-from vbench.scenario import load_texture_set
+from vbench.textures import load_texture_set
 
 
 @click.command()
@@ -102,22 +102,10 @@ def _depths(text: str) -> list[float]:
 
 def _probe(store: ResultStore, run: RunRow, registry: Registry, depths_m: list[float],
            offsets_deg: np.ndarray) -> Landscape:
-    config = run.config
-    seeds = job_seeds(config["seed"]["root"], config["seed"]["index"])
-    stored = STATE_FILE in set(store.artifact_names(run.id))
-    with threadpool_limits(limits=1):
-        parts = build_components(config, registry, seeds.controller, restoring=stored)
-        try:
-            if stored:
-                with tempfile.TemporaryDirectory(prefix="vbench-") as folder:
-                    state = Path(folder) / STATE_FILE
-                    state.write_bytes(store.artifact(run.id, STATE_FILE))
-                    parts.controller.load_state(state)
-            textures = load_texture_set(registry, config["textures"]["test"])
-            return probe_landscape(parts.backend, parts.eyes, parts.controller, textures,
-                                   depths_m, offsets_deg)
-        finally:
-            parts.backend.close()
+    with threadpool_limits(limits=1), restored(store, run, registry) as parts:
+        textures = load_texture_set(registry, stored_job(run, registry).textures.test)
+        return probe_landscape(parts.backend, parts.eyes, parts.controller, textures,
+                               depths_m, offsets_deg)
 
 
 def _write(folder: Path, scenario: str, probed: list[tuple[RunRow, Landscape]]) -> None:
@@ -145,8 +133,8 @@ def _write(folder: Path, scenario: str, probed: list[tuple[RunRow, Landscape]]) 
                      f"{scenario}: what the trained controllers make of known offsets")
     click.echo(f"{scenario}: where the command comes to rest (deg from the target)")
     for run, offsets, means in curves:
-        if "command_deg" in means:
-            rest = settling_offset(offsets, means["command_deg"])
+        if COMMAND_PROBE in means:
+            rest = settling_offset(offsets, means[COMMAND_PROBE])
             where = "nowhere" if math.isnan(rest) else f"{rest:+.2f}"
             click.echo(f"  {run.condition} / {run.controller} / seed {run.seed_index}: {where}")
     click.echo(f"wrote {folder / f'{scenario}_landscape.csv'} and .png")
