@@ -1,0 +1,322 @@
+"""The mujoco backend: vbench's head model and a textured plane, rendered by MuJoCo.
+
+The scene is built with MjSpec from the head model's MJCF (:mod:`vbench_headmodel`):
+the eye chain (``eyes_tilt`` -> ``l_eye_pan`` / ``r_eye_pan``, a camera at each optical
+centre), the stimulus (a square mesh whose texture coordinates put texel (0, 0) at the
+top-left as seen from the head, on a mocap body at the stimulus' depth) and a gray
+background quad far behind it. The world frame is the head frame: x right, y down,
+z forward.
+
+Per step only the pose changes: ``qpos`` and the mocap position, then ``mj_kinematics``
+and ``mj_camlight`` (no ``mj_forward``). A texture swap writes ``tex_data`` and uploads
+it with ``mjr_uploadTexture``; the model is recompiled only when a texture of another
+size comes. A render draws exactly the requested pixel box: the scene's GL camera is
+given the off-centre frustum of that box (its edges through the box's outer pixel
+edges, for the pinhole with focal length f and principal point ((w-1)/2, (h-1)/2)), so
+a window costs its own pixels only.
+
+Lighting is a pure ambient headlight (ambient 1, no diffuse, no specular), so a pixel
+shows the texture's gray level (8 bits: the texture is uploaded as RGB bytes and the
+image read back as bytes). Texture sampling differs from planar's: GL mip-maps the
+texture (a box-filtered chain) and picks the level per pixel from the screen-space
+derivatives, where planar samples one Gaussian pyramid level chosen from the depth for
+both eyes; the two agree on where things are (the central disparity to ~0.1 px, see
+tests/unit/backends), not bit for bit.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from vbench.api import (
+    Backend,
+    BackendContext,
+    Box,
+    CameraModel,
+    ComponentError,
+    Eye,
+    Params,
+    Texture,
+)
+from vbench_headmodel import CAMERAS, HeadModel, to_mjcf
+from vbench_mujoco import gl
+
+# The near and far clipping planes (m) and where the background quad hangs.
+NEAR_M = 0.01
+FAR_M = 1000.0
+
+# The backend whose GL context is current in this thread (several may live in a process).
+_current: list[object] = [None]
+
+
+class MujocoParams(Params):
+    """Parameters of the mujoco backend (defaults: the iCub of the paper, as planar)."""
+
+    width: int = Field(320, ge=16, le=4096, description="image width, px")
+    height: int = Field(240, ge=16, le=4096, description="image height, px")
+    focal_px: float = Field(257.0, gt=0, description="focal length, px")
+    baseline_m: float = Field(0.068, gt=0, le=1.0, description="interocular distance, m")
+    plane_size_m: float = Field(1.0, gt=0, description="side of the textured square, m")
+    background: float = Field(0.5, ge=0.0, le=1.0,
+                              description="gray level around the plane (sensor fill is 0)")
+    background_distance_m: float = Field(
+        100.0, gt=1.0, le=500.0,
+        description="depth of the uniform gray quad behind the stimulus, m; stimuli must "
+        "be nearer than half of it")
+    vergence_min_deg: float = Field(0.0, ge=-10.0, le=90.0, description="lowest vergence")
+    vergence_max_deg: float = Field(20.0, ge=-10.0, le=90.0, description="highest vergence")
+    gl: Literal["egl", "osmesa", "glfw"] = Field(
+        "egl", description="MuJoCo's OpenGL platform (MUJOCO_GL; an MUJOCO_GL already in the "
+        "environment wins): egl renders headless")
+    render_threads: int | None = Field(
+        1, ge=1, le=64, description="llvmpipe rasterizer threads (LP_NUM_THREADS, unless "
+        "already set in the environment): 1 suits one job per core; None leaves Mesa's "
+        "default (all cores)")
+    probe_timeout_s: float = Field(
+        30.0, gt=0.0, le=600.0,
+        description="time allowed to the first GL context, made in a subprocess to turn a "
+        "missing EGL into an error instead of a crash or a hang")
+
+    @model_validator(mode="after")
+    def _check_range(self) -> MujocoParams:
+        if self.vergence_min_deg >= self.vergence_max_deg:
+            raise ValueError("vergence_min_deg must be below vergence_max_deg")
+        return self
+
+
+def import_mujoco(params: MujocoParams) -> Any:
+    """The mujoco module, after the GL environment is set and probed."""
+    gl.configure_environment(params.gl, params.render_threads)
+    try:
+        module = importlib.import_module("mujoco")
+    except ImportError as error:
+        raise ComponentError(f"mujoco backend: the mujoco package is not installed "
+                             f"({error}): {gl.PIP_HINT}") from error
+    gl.probe(params.probe_timeout_s)
+    return module
+
+
+class MujocoBackend(Backend):
+    """Renders any pixel box of either eye of the head model with MuJoCo's OpenGL renderer."""
+
+    def __init__(self, params: MujocoParams | None = None) -> None:
+        self.params = params or MujocoParams()
+        p = self.params
+        self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
+        self.head = HeadModel(baseline_m=p.baseline_m, width=p.width, height=p.height,
+                              focal_px=p.focal_px)
+        lo, hi = self.head.vergence_limits_deg()
+        self.vergence_limits = (max(p.vergence_min_deg, lo), min(p.vergence_max_deg, hi))
+        if self.vergence_limits[0] >= self.vergence_limits[1]:
+            raise ComponentError(f"mujoco: the vergence range {p.vergence_min_deg}.."
+                                 f"{p.vergence_max_deg} is outside the eyes' joint limits")
+        self._mj = import_mujoco(p)
+        self._context: Any = self._mj.GLContext(p.width, p.height)
+        self._make_current()
+        self._model: Any = None
+        self._data: Any = None
+        self._render: Any = None
+        self._scene: Any = None
+        self._texture_size = 0
+        self._texture_name: str | None = None
+        self._depth = 1.0
+        self._vergence = 0.5 * (self.vergence_limits[0] + self.vergence_limits[1])
+        self._posed = False
+        self._buffers: dict[tuple[int, int], np.ndarray] = {}
+        self._closed = False
+
+    @classmethod
+    def create(cls, params: MujocoParams, context: BackendContext | None = None) -> MujocoBackend:
+        """The registered factory: ``factory(params)`` or ``factory(params, context)``
+        (the backend draws no random numbers, so the context is not used)."""
+        return cls(params)
+
+    # --- scene ---------------------------------------------------------------------
+
+    def _make_current(self) -> None:
+        if _current[0] is not self:
+            self._context.make_current()
+            _current[0] = self
+
+    def _build(self, size: int) -> None:
+        """Compile the scene for square textures of ``size`` texels and set up rendering."""
+        mj, p = self._mj, self.params
+        self._make_current()
+        spec = mj.MjSpec.from_string(to_mjcf(self.head))
+        spec.stat.extent = 1.0  # so that znear / zfar below are in metres
+        spec.stat.center = [0.0, 0.0, 0.0]
+        spec.visual.map.znear = NEAR_M
+        spec.visual.map.zfar = FAR_M
+        spec.visual.quality.offsamples = 0  # no multisampling: edges only, and slower
+        spec.visual.headlight.ambient = [1.0, 1.0, 1.0]
+        spec.visual.headlight.diffuse = [0.0, 0.0, 0.0]
+        spec.visual.headlight.specular = [0.0, 0.0, 0.0]
+        gray = [0.5, 0.5, 0.5]
+        spec.add_texture(name="stimulus", type=mj.mjtTexture.mjTEXTURE_2D, width=size,
+                         height=size, nchannel=3, builtin=mj.mjtBuiltin.mjBUILTIN_FLAT,
+                         rgb1=gray, rgb2=gray)
+        material = spec.add_material(name="stimulus", specular=0.0, shininess=0.0,
+                                     reflectance=0.0, emission=0.0)
+        material.textures[mj.mjtTextureRole.mjTEXROLE_RGB] = "stimulus"
+        half = p.plane_size_m / 2.0
+        # texel (0, 0) is texture coordinate (0, 0): the top-left corner (-x, -y)
+        spec.add_mesh(name="stimulus", uservert=[-half, -half, 0.0, half, -half, 0.0,
+                                                 half, half, 0.0, -half, half, 0.0],
+                      usertexcoord=[0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0],
+                      userface=[0, 2, 1, 0, 3, 2],
+                      inertia=mj.mjtMeshInertia.mjMESH_INERTIA_SHELL)
+        body = spec.worldbody.add_body(name="stimulus", mocap=True, pos=[0.0, 0.0, self._depth])
+        body.add_geom(name="stimulus", type=mj.mjtGeom.mjGEOM_MESH, meshname="stimulus",
+                      material="stimulus", contype=0, conaffinity=0, group=0)
+        distance = p.background_distance_m
+        spec.worldbody.add_geom(
+            name="background", type=mj.mjtGeom.mjGEOM_BOX, pos=[0.0, 0.0, distance],
+            size=[10.0 * distance, 10.0 * distance, 0.01], contype=0, conaffinity=0, group=0,
+            rgba=[p.background, p.background, p.background, 1.0])
+        model = spec.compile()
+        if self._render is not None:
+            self._render.free()
+        self._model, self._data = model, mj.MjData(model)
+        self._render = mj.MjrContext(model, mj.mjtFontScale.mjFONTSCALE_100)
+        mj.mjr_setBuffer(mj.mjtFramebuffer.mjFB_OFFSCREEN, self._render)
+        self._scene = mj.MjvScene(model, maxgeom=16)
+        self._option = mj.MjvOption()
+        self._option.geomgroup[:] = 0
+        self._option.geomgroup[0] = 1  # the head's shell (HeadModel.HEAD_GROUP) stays out
+        self._camera = mj.MjvCamera()
+        self._camera.type = mj.mjtCamera.mjCAMERA_FIXED
+        self._perturb = mj.MjvPerturb()
+        self._camera_ids = {eye: mj.mj_name2id(model, mj.mjtObj.mjOBJ_CAMERA, name)
+                            for eye, name in CAMERAS.items()}
+        self._qpos = {name: int(model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT,
+                                                                name)])
+                      for name in (self.head.tilt.name, self.head.left_pan.name,
+                                   self.head.right_pan.name)}
+        self._texture_size = size
+        self._texture_name = None
+        self._posed = False
+
+    # --- state ---------------------------------------------------------------------
+
+    def set_stimulus(self, texture: Texture, depth_m: float) -> None:
+        self._check_open()
+        limit = self.params.background_distance_m / 2.0
+        if not NEAR_M * 10 < depth_m < limit:
+            raise ComponentError(f"mujoco: stimulus depth must be in ({NEAR_M * 10:g}, "
+                                 f"{limit:g}) m, got {depth_m}")
+        pixels = texture.pixels
+        if pixels.ndim != 2 or pixels.shape[0] != pixels.shape[1]:
+            raise ComponentError(f"mujoco: texture '{texture.name}' must be a square 2-D array")
+        self._depth = float(depth_m)
+        size = int(pixels.shape[0])
+        if size != self._texture_size:
+            self._build(size)
+        if texture.name != self._texture_name:
+            self._upload(pixels)
+            self._texture_name = texture.name
+        self._posed = False
+
+    def _upload(self, pixels: np.ndarray) -> None:
+        model = self._model
+        gray = np.clip(np.asarray(pixels, dtype=np.float32), 0.0, 1.0) * 255.0 + 0.5
+        start = int(model.tex_adr[0])
+        count = self._texture_size * self._texture_size * 3
+        model.tex_data[start:start + count] = np.repeat(gray.astype(np.uint8).reshape(-1), 3)
+        self._make_current()
+        self._mj.mjr_uploadTexture(model, self._render, 0)
+
+    def set_vergence(self, vergence_deg: float) -> float:
+        lo, hi = self.vergence_limits
+        self._vergence = float(min(max(vergence_deg, lo), hi))
+        self._posed = False
+        return self._vergence
+
+    @property
+    def vergence_deg(self) -> float:
+        return self._vergence
+
+    @property
+    def depth_m(self) -> float:
+        return self._depth
+
+    def _pose(self) -> None:
+        """Joint angles and the stimulus' place, then the kinematics of the cameras only."""
+        mj, data = self._mj, self._data
+        data.qpos[self._qpos[self.head.tilt.name]] = 0.0
+        for eye, joint in self.head.pan_joints.items():
+            data.qpos[self._qpos[joint.name]] = math.radians(
+                self.head.pan_for_vergence(self._vergence, eye))
+        data.mocap_pos[0] = (0.0, 0.0, self._depth)
+        mj.mj_kinematics(self._model, data)
+        mj.mj_camlight(self._model, data)
+        self._posed = True
+
+    # --- rendering -----------------------------------------------------------------
+
+    def render(self, eye: Eye, box: Box) -> np.ndarray:
+        self._check_open()
+        if self._model is None:
+            raise ComponentError("mujoco: render called before set_stimulus")
+        sensor = self.camera.sensor
+        x0, y0 = max(box.x0, 0), max(box.y0, 0)
+        x1, y1 = min(box.x1, sensor.x1), min(box.y1, sensor.y1)
+        if x1 <= x0 or y1 <= y0:
+            return np.zeros(box.shape, dtype=np.float32)
+        inner = Box(x0, y0, x1 - x0, y1 - y0)
+        pixels = self._render_inside(eye, inner)
+        if inner == box:
+            return pixels
+        out = np.zeros(box.shape, dtype=np.float32)
+        out[y0 - box.y0:y1 - box.y0, x0 - box.x0:x1 - box.x0] = pixels
+        return out
+
+    def _render_inside(self, eye: Eye, box: Box) -> np.ndarray:
+        mj, scene = self._mj, self._scene
+        self._make_current()
+        if not self._posed:
+            self._pose()
+        self._camera.fixedcamid = self._camera_ids[eye]
+        mj.mjv_updateScene(self._model, self._data, self._option, self._perturb, self._camera,
+                           mj.mjtCatBit.mjCAT_ALL, scene)
+        # the frustum through the box's outer pixel edges, at the near plane
+        f, cx, cy = self.camera.focal_px, self.camera.cx, self.camera.cy
+        left, right = (box.x0 - 0.5 - cx) / f, (box.x1 - 0.5 - cx) / f
+        top, bottom = (cy - box.y0 + 0.5) / f, (cy - box.y1 + 0.5) / f
+        for gl_camera in scene.camera:
+            near = gl_camera.frustum_near
+            gl_camera.frustum_center = near * (left + right) / 2.0
+            gl_camera.frustum_width = near * (right - left) / 2.0
+            gl_camera.frustum_top = near * top
+            gl_camera.frustum_bottom = near * bottom
+        rect = mj.MjrRect(0, 0, box.width, box.height)
+        mj.mjr_render(rect, scene, self._render)
+        rgb = self._buffers.get(box.shape)
+        if rgb is None:
+            rgb = self._buffers[box.shape] = np.empty((box.height, box.width, 3), np.uint8)
+        mj.mjr_readPixels(rgb, None, rect, self._render)
+        # GL's rows run bottom-up; the texture is gray, so one channel holds the image
+        gray: np.ndarray = rgb[::-1, :, 0].astype(np.float32)
+        gray *= np.float32(1.0 / 255.0)
+        return gray
+
+    # --- lifetime ------------------------------------------------------------------
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise ComponentError("mujoco: the backend is closed")
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        self._make_current()
+        if self._render is not None:
+            self._render.free()
+            self._render = None
+        self._context.free()
+        _current[0] = None

@@ -1,0 +1,344 @@
+"""The pybullet backend: vbench's head model and a textured plane, in pybullet's TinyRenderer.
+
+pybullet runs in DIRECT mode (no GUI, no GL): ``ER_TINY_RENDERER`` rasterizes on the
+CPU. The head is loaded from the head model's URDF (:mod:`vbench_headmodel`) with
+``URDF_IGNORE_VISUAL_SHAPES`` (its shell never shows in the eye cameras); the stimulus
+is a textured square mesh whose texture coordinates put texel (0, 0) at the top-left as
+seen from the head. The world frame is the head frame (x right, y down, z forward).
+A camera's pose is read from the eye link (``getLinkState`` after ``resetJointState``),
+its view matrix built from it, and its projection matrix from f and the principal point
+so that an image of box size shows exactly that box of the full image.
+
+TinyRenderer samples a pixel at its corner, not its centre (a half-pixel shift along
+each axis, measured against planar); the projection matrix takes it back. Lighting is
+ambient only, so a pixel shows the texture's gray level (8 bits). Pixels that see no
+body are set to the background gray from the segmentation mask.
+
+Texture sampling is nearest-texel, with no mip-mapping: to keep it from aliasing beyond
+~1 m, ``sampling = "mipmap"`` (the default) shows the level of a box-filtered mip chain
+that planar's rule picks for the depth (log2 of the texels per pixel at the fixation
+point, rounded: the same level for both eyes, so it creates no disparity). Each
+(texture, level) is loaded once, then swapped with ``changeVisualShape``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import os
+import tempfile
+from typing import Any, Literal
+
+import numpy as np
+from PIL import Image
+from pydantic import Field, model_validator
+
+from vbench.api import (
+    Backend,
+    BackendContext,
+    Box,
+    CameraModel,
+    ComponentError,
+    Eye,
+    Params,
+    Texture,
+)
+from vbench_headmodel import EYE_LINKS, HeadModel, to_urdf
+
+PIP_HINT = "pip install 'vbench[pybullet]'"
+NEAR_M = 0.01
+FAR_M = 100.0
+
+# Where TinyRenderer samples pixel (i, j) of a viewport, in OpenGL's pixel-centre
+# coordinates of that viewport (x right, y down): at (i - 0.5, j + 0.5), measured
+TINY_SAMPLE_OFFSET = (-0.5, 0.5)
+
+
+class PybulletParams(Params):
+    """Parameters of the pybullet backend (defaults: the iCub of the paper, as planar)."""
+
+    width: int = Field(320, ge=16, le=4096, description="image width, px")
+    height: int = Field(240, ge=16, le=4096, description="image height, px")
+    focal_px: float = Field(257.0, gt=0, description="focal length, px")
+    baseline_m: float = Field(0.068, gt=0, le=1.0, description="interocular distance, m")
+    plane_size_m: float = Field(1.0, gt=0, description="side of the textured square, m")
+    background: float = Field(0.5, ge=0.0, le=1.0,
+                              description="gray level around the plane (sensor fill is 0)")
+    vergence_min_deg: float = Field(0.0, ge=-10.0, le=90.0, description="lowest vergence")
+    vergence_max_deg: float = Field(20.0, ge=-10.0, le=90.0, description="highest vergence")
+    sampling: Literal["mipmap", "full"] = Field(
+        "mipmap", description="the texture level shown (nearest-texel sampled): the mip level "
+        "planar's rule picks for the depth (mipmap), or always the full-resolution texture "
+        "(full: aliases beyond ~1 m)")
+
+    @model_validator(mode="after")
+    def _check_range(self) -> PybulletParams:
+        if self.vergence_min_deg >= self.vergence_max_deg:
+            raise ValueError("vergence_min_deg must be below vergence_max_deg")
+        return self
+
+
+def mip_chain(pixels: np.ndarray) -> list[np.ndarray]:
+    """Level 0 and its area-averaged reductions to n / 2**k texels a side, down to 8.
+
+    Each level is resampled from level 0 over the whole square (PIL's box filter), so an
+    odd size loses no row and shifts nothing: texel k of a level of m texels is centred
+    at (k + 0.5) / m of the side at every level.
+    """
+    base = np.asarray(pixels, dtype=np.float32)
+    levels = [base]
+    image = Image.fromarray(base, mode="F")
+    size = base.shape[0] // 2
+    while size >= 8:
+        reduced = image.resize((size, size), Image.Resampling.BOX)
+        levels.append(np.asarray(reduced, dtype=np.float32))
+        size //= 2
+    return levels
+
+
+def projection_matrix(camera: CameraModel, box: Box) -> list[float]:
+    """The OpenGL projection (column-major) that maps ``box`` of the pinhole image onto a
+    viewport of the box's size, TinyRenderer's sampling point included."""
+    f, width, height = camera.focal_px, box.width, box.height
+    dx, dy = TINY_SAMPLE_OFFSET
+    # the normalised device coordinates that put full-image point (u, v) where
+    # TinyRenderer samples box pixel (u - x0, v - y0):
+    # x = (2 (u - x0 + dx) + 1) / W - 1, y = 1 - (2 (v - y0 + dy) + 1) / H
+    a = (2.0 * (camera.cx - box.x0 + dx) + 1.0) / width - 1.0
+    b = 1.0 - (2.0 * (camera.cy - box.y0 + dy) + 1.0) / height
+    depth = (FAR_M + NEAR_M) / (NEAR_M - FAR_M), 2.0 * FAR_M * NEAR_M / (NEAR_M - FAR_M)
+    matrix = np.array([[2.0 * f / width, 0.0, -a, 0.0],
+                       [0.0, 2.0 * f / height, -b, 0.0],
+                       [0.0, 0.0, depth[0], depth[1]],
+                       [0.0, 0.0, -1.0, 0.0]])
+    values: list[float] = matrix.T.reshape(-1).tolist()
+    return values
+
+
+def view_matrix(rotation: np.ndarray, centre: np.ndarray) -> list[float]:
+    """The OpenGL view matrix (column-major) of a CV camera (x right, y down, z forward)
+    with camera-to-world ``rotation`` at ``centre``."""
+    view = np.eye(4)
+    view[:3, :3] = rotation.T
+    view[:3, 3] = -rotation.T @ centre
+    view = np.diag([1.0, -1.0, -1.0, 1.0]) @ view  # GL's camera looks along -z, y up
+    values: list[float] = view.T.reshape(-1).tolist()
+    return values
+
+
+def import_pybullet() -> Any:
+    try:
+        return importlib.import_module("pybullet")
+    except ImportError as error:
+        raise ComponentError(f"pybullet backend: the pybullet package is not installed "
+                             f"({error}): {PIP_HINT}") from error
+
+
+class PybulletBackend(Backend):
+    """Renders any pixel box of either eye of the head model with pybullet's TinyRenderer."""
+
+    def __init__(self, params: PybulletParams | None = None) -> None:
+        self.params = params or PybulletParams()
+        p = self.params
+        self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
+        self.head = HeadModel(baseline_m=p.baseline_m, width=p.width, height=p.height,
+                              focal_px=p.focal_px)
+        lo, hi = self.head.vergence_limits_deg()
+        self.vergence_limits = (max(p.vergence_min_deg, lo), min(p.vergence_max_deg, hi))
+        if self.vergence_limits[0] >= self.vergence_limits[1]:
+            raise ComponentError(f"pybullet: the vergence range {p.vergence_min_deg}.."
+                                 f"{p.vergence_max_deg} is outside the eyes' joint limits")
+        self._pb = pb = import_pybullet()
+        self._client = int(pb.connect(pb.DIRECT))
+        if self._client < 0:
+            raise ComponentError("pybullet: cannot connect a DIRECT physics client")
+        self._closed = False
+        self._numpy = bool(pb.isNumpyEnabled())
+        self._robot = self._load_head()
+        self._joints, self._links = self._index_joints()
+        self._stimulus = self._make_stimulus()
+        self._textures: dict[tuple[str, int], int] = {}
+        self._mips: dict[str, list[np.ndarray]] = {}
+        self._shown: tuple[str, int] | None = None
+        self._texture: Texture | None = None
+        self._depth = 1.0
+        self._vergence = 0.5 * (self.vergence_limits[0] + self.vergence_limits[1])
+        self._views: dict[str, list[float]] = {}
+        self._projections: dict[Box, list[float]] = {}
+
+    @classmethod
+    def create(cls, params: PybulletParams, context: BackendContext | None = None) -> PybulletBackend:
+        """The registered factory: ``factory(params)`` or ``factory(params, context)``
+        (the backend draws no random numbers, so the context is not used)."""
+        return cls(params)
+
+    # --- scene ---------------------------------------------------------------------
+
+    def _load_head(self) -> int:
+        pb = self._pb
+        handle, path = tempfile.mkstemp(suffix=".urdf", prefix="vbench_head_")
+        try:
+            with os.fdopen(handle, "w", encoding="utf-8") as stream:
+                stream.write(to_urdf(self.head))
+            robot = int(pb.loadURDF(path, useFixedBase=True,
+                                    flags=pb.URDF_IGNORE_VISUAL_SHAPES,
+                                    physicsClientId=self._client))
+        finally:
+            os.unlink(path)
+        return robot
+
+    def _index_joints(self) -> tuple[dict[str, int], dict[str, int]]:
+        pb = self._pb
+        joints: dict[str, int] = {}
+        links: dict[str, int] = {}
+        for index in range(pb.getNumJoints(self._robot, physicsClientId=self._client)):
+            info = pb.getJointInfo(self._robot, index, physicsClientId=self._client)
+            joints[info[1].decode()] = index
+            links[info[12].decode()] = index
+        return joints, links
+
+    def _make_stimulus(self) -> int:
+        pb = self._pb
+        half = self.params.plane_size_m / 2.0
+        vertices = [[-half, -half, 0.0], [half, -half, 0.0], [half, half, 0.0],
+                    [-half, half, 0.0]]
+        # TinyRenderer's v runs bottom-up in the image file: texel (0, 0) at v = 1
+        uvs = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]]
+        shape = pb.createVisualShape(pb.GEOM_MESH, vertices=vertices, indices=[0, 2, 1, 0, 3, 2],
+                                     uvs=uvs, normals=[[0.0, 0.0, -1.0]] * 4,
+                                     rgbaColor=[1.0, 1.0, 1.0, 1.0],
+                                     physicsClientId=self._client)
+        return int(pb.createMultiBody(baseMass=0.0, baseVisualShapeIndex=shape,
+                                      basePosition=[0.0, 0.0, 1.0],
+                                      physicsClientId=self._client))
+
+    def _load_texture(self, pixels: np.ndarray) -> int:
+        handle, path = tempfile.mkstemp(suffix=".png", prefix="vbench_texture_")
+        os.close(handle)
+        try:
+            gray = (np.clip(pixels, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+            Image.fromarray(gray).convert("RGB").save(path)
+            texture = int(self._pb.loadTexture(path, physicsClientId=self._client))
+        finally:
+            os.unlink(path)
+        if texture < 0:
+            raise ComponentError("pybullet: loadTexture failed")
+        return texture
+
+    # --- state ---------------------------------------------------------------------
+
+    def set_stimulus(self, texture: Texture, depth_m: float) -> None:
+        self._check_open()
+        if not NEAR_M * 10 < depth_m < FAR_M / 2:
+            raise ComponentError(f"pybullet: stimulus depth must be in ({NEAR_M * 10:g}, "
+                                 f"{FAR_M / 2:g}) m, got {depth_m}")
+        pixels = texture.pixels
+        if pixels.ndim != 2 or pixels.shape[0] != pixels.shape[1]:
+            raise ComponentError(f"pybullet: texture '{texture.name}' must be a square 2-D "
+                                 "array")
+        if self._texture is None or texture.name != self._texture.name:
+            self._mips[texture.name] = mip_chain(pixels) if self.params.sampling == "mipmap" \
+                else [np.asarray(pixels, dtype=np.float32)]
+        self._texture = texture
+        self._depth = float(depth_m)
+        key = (texture.name, self.level())
+        if key not in self._textures:
+            self._textures[key] = self._load_texture(self._mips[texture.name][key[1]])
+        if key != self._shown:
+            self._pb.changeVisualShape(self._stimulus, -1, textureUniqueId=self._textures[key],
+                                       physicsClientId=self._client)
+            self._shown = key
+        self._pb.resetBasePositionAndOrientation(self._stimulus, [0.0, 0.0, self._depth],
+                                                 [0.0, 0.0, 0.0, 1.0],
+                                                 physicsClientId=self._client)
+
+    def level(self) -> int:
+        """The mip level shown: planar's rule, log2 of the texels per pixel at the fixation
+        point, rounded and clamped to the chain."""
+        if self._texture is None:
+            raise ComponentError("pybullet: no stimulus yet")
+        chain = self._mips[self._texture.name]
+        if len(chain) == 1:
+            return 0
+        size = self._texture.pixels.shape[0]
+        texels_per_pixel = self._depth * size / (self.camera.focal_px * self.params.plane_size_m)
+        level = min(max(math.log2(max(texels_per_pixel, 1e-9)), 0.0), len(chain) - 1.0)
+        return round(level)
+
+    def set_vergence(self, vergence_deg: float) -> float:
+        lo, hi = self.vergence_limits
+        self._vergence = float(min(max(vergence_deg, lo), hi))
+        self._views.clear()
+        return self._vergence
+
+    @property
+    def vergence_deg(self) -> float:
+        return self._vergence
+
+    @property
+    def depth_m(self) -> float:
+        return self._depth
+
+    def _view(self, eye: Eye) -> list[float]:
+        """The eye's view matrix, from the eye link's pose after setting the joints."""
+        view = self._views.get(eye)
+        if view is None:
+            pb, client = self._pb, self._client
+            if not self._views:
+                pb.resetJointState(self._robot, self._joints[self.head.tilt.name], 0.0,
+                                   physicsClientId=client)
+                for side, joint in self.head.pan_joints.items():
+                    angle = math.radians(self.head.pan_for_vergence(self._vergence, side))
+                    pb.resetJointState(self._robot, self._joints[joint.name], angle,
+                                       physicsClientId=client)
+            state = pb.getLinkState(self._robot, self._links[EYE_LINKS[eye]],
+                                    computeForwardKinematics=True, physicsClientId=client)
+            rotation = np.array(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+            view = self._views[eye] = view_matrix(rotation, np.asarray(state[4]))
+        return view
+
+    # --- rendering -----------------------------------------------------------------
+
+    def render(self, eye: Eye, box: Box) -> np.ndarray:
+        self._check_open()
+        if self._texture is None:
+            raise ComponentError("pybullet: render called before set_stimulus")
+        sensor = self.camera.sensor
+        x0, y0 = max(box.x0, 0), max(box.y0, 0)
+        x1, y1 = min(box.x1, sensor.x1), min(box.y1, sensor.y1)
+        if x1 <= x0 or y1 <= y0:
+            return np.zeros(box.shape, dtype=np.float32)
+        inner = Box(x0, y0, x1 - x0, y1 - y0)
+        pixels = self._render_inside(eye, inner)
+        if inner == box:
+            return pixels
+        out = np.zeros(box.shape, dtype=np.float32)
+        out[y0 - box.y0:y1 - box.y0, x0 - box.x0:x1 - box.x0] = pixels
+        return out
+
+    def _render_inside(self, eye: Eye, box: Box) -> np.ndarray:
+        pb = self._pb
+        projection = self._projections.get(box)
+        if projection is None:
+            projection = self._projections[box] = projection_matrix(self.camera, box)
+        _, _, rgba, _, segmentation = pb.getCameraImage(
+            box.width, box.height, self._view(eye), projection, renderer=pb.ER_TINY_RENDERER,
+            shadow=0, lightAmbientCoeff=1.0, lightDiffuseCoeff=0.0, lightSpecularCoeff=0.0,
+            physicsClientId=self._client)
+        rgba = np.asarray(rgba, dtype=np.uint8).reshape(box.height, box.width, 4)
+        mask = np.asarray(segmentation).reshape(box.height, box.width)
+        gray: np.ndarray = rgba[:, :, 0].astype(np.float32)
+        gray *= np.float32(1.0 / 255.0)
+        gray[mask < 0] = self.params.background
+        return gray
+
+    # --- lifetime ------------------------------------------------------------------
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise ComponentError("pybullet: the backend is closed")
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self._pb.disconnect(physicsClientId=self._client)
