@@ -167,7 +167,8 @@ class PybulletBackend(Backend):
         self._projections: dict[Box, list[float]] = {}
 
     @classmethod
-    def create(cls, params: PybulletParams, context: BackendContext | None = None) -> PybulletBackend:
+    def create(cls, params: PybulletParams,
+               context: BackendContext | None = None) -> PybulletBackend:
         """The registered factory: ``factory(params)`` or ``factory(params, context)``
         (the backend draws no random numbers, so the context is not used)."""
         return cls(params)
