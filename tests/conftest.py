@@ -20,13 +20,13 @@ def registry() -> Registry:
 
 @pytest.fixture(scope="session")
 def natural(registry: Registry) -> TextureSet:
-    from vbench.scenario import load_texture_set
+    from vbench.textures import load_texture_set
 
     return load_texture_set(registry, "natural")
 
 
 @pytest.fixture(scope="session")
 def holdout(registry: Registry) -> TextureSet:
-    from vbench.scenario import load_texture_set
+    from vbench.textures import load_texture_set
 
     return load_texture_set(registry, "natural-holdout")

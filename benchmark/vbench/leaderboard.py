@@ -13,7 +13,7 @@ import io
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-from vbench.grouping import group_runs
+from vbench.grouping import group_runs, natural_key
 from vbench.metrics import LEARNED_PREFIX, Estimate, bootstrap_mean, training_curve
 from vbench.results import ResultStore, RunRow
 

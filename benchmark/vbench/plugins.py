@@ -226,9 +226,9 @@ def load_registry(extra_plugins: Iterable[object] = (), *,
 
 
 def _implementers(manager: pluggy.PluginManager, hook_name: str) -> list[str]:
-    """The plugins implementing a hook, in the order pluggy would call them."""
+    """The plugins implementing a hook, in the order they were registered."""
     impls = getattr(manager.hook, hook_name).get_hookimpls()
-    return [impl.plugin_name for impl in reversed(impls)]
+    return [impl.plugin_name for impl in impls]
 
 
 def _call_plugin(registry: Registry, plugin_name: str, hook_name: str, stage: str,

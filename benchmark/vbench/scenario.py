@@ -264,8 +264,12 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int) -> Cond
             problems.extend(describe_errors(exc, spec.params, prefix=(*location.split("."),
                                                                       "params")))
             return None
+        absent: dict[str, list[str]] = {}
         for key, path in startfiles.missing(params, seeds):
-            problems.append(f"{location}.params.{key}: no such file: {path}")
+            absent.setdefault(key, []).append(path)
+        for key, paths in absent.items():
+            more = f" (and {len(paths) - 1} more of the {seeds} seeds)" if len(paths) > 1 else ""
+            problems.append(f"{location}.params.{key}: no such file: {paths[0]}{more}")
         return Configured(config.name, params)
 
     textures = {}
@@ -279,19 +283,20 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int) -> Cond
             problems.append(f"textures.{role}: {exc}")
     backend = configured("backend", "backend", document.backend)
     perturbations = []
-    for index, item in enumerate(document.perturbations):
-        found = configured("perturbation", f"perturbations.{index}", item)
+    for index, insult in enumerate(document.perturbations):
+        found = configured("perturbation", f"perturbations.{index}", insult)
         if found is not None:
-            perturbations.append(PerturbationChoice(found.name, found.params, item.onset))
-        if document.protocol.train.enabled and item.onset >= document.protocol.train.iterations:
-            problems.append(f"perturbations.{index}.onset: {item.onset} is not before "
+            perturbations.append(PerturbationChoice(found.name, found.params, insult.onset))
+        if document.protocol.train.enabled and insult.onset >= document.protocol.train.iterations:
+            problems.append(f"perturbations.{index}.onset: {insult.onset} is not before "
                             f"the end of training ({document.protocol.train.iterations} "
                             f"iterations)")
     controllers = []
-    for index, item in enumerate(document.controllers):
-        found = configured("controller", f"controllers.{index}", item)
+    for index, controller in enumerate(document.controllers):
+        found = configured("controller", f"controllers.{index}", controller)
         if found is not None:
-            controllers.append(ControllerChoice(found.name, found.params, item.display_label))
+            controllers.append(ControllerChoice(found.name, found.params,
+                                                controller.display_label))
     if problems or backend is None:
         raise _Problems(problems)
     return ConditionSpec(backend, TextureChoices(textures["train"], textures["test"]),
@@ -301,7 +306,9 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int) -> Cond
 def _component_problems(raw: dict[str, Any], registry: Registry) -> list[str]:
     """Best-effort plugin checks of a document whose core schema did not validate."""
     entries: list[tuple[Kind, str, Any]] = [("backend", "backend", raw.get("backend"))]
-    for kind, section in (("perturbation", "perturbations"), ("controller", "controllers")):
+    sections: tuple[tuple[Kind, str], ...] = (("perturbation", "perturbations"),
+                                              ("controller", "controllers"))
+    for kind, section in sections:
         items = raw.get(section)
         if isinstance(items, list):
             entries += [(kind, f"{section}.{i}", item) for i, item in enumerate(items)]

@@ -35,8 +35,11 @@ def texture_choice(registry: Registry, value: str | ComponentConfig | Mapping[st
     return TextureSetChoice(name, params, spec.argument)
 
 
-def load_texture_set(registry: Registry, choice: TextureSetChoice) -> TextureSet:
-    """Build the chosen texture set; an empty one is an error."""
+def load_texture_set(registry: Registry,
+                     choice: TextureSetChoice | str | Mapping[str, Any]) -> TextureSet:
+    """Build the chosen (or named) texture set; an empty one is an error."""
+    if not isinstance(choice, TextureSetChoice):
+        choice = texture_choice(registry, choice, "textures")
     spec = registry.get("texture_set", choice.name)
     texture_set = spec.build(choice.params, TextureSetContext(choice.reference))
     if not isinstance(texture_set, TextureSet) or len(texture_set) == 0:

@@ -33,7 +33,8 @@ def gaussian_kernel(sigma: float) -> np.ndarray:
     radius = kernel_radius(sigma)
     x = np.arange(-radius, radius + 1, dtype=np.float64)
     weights = np.exp(-(x * x) / (2.0 * sigma * sigma))
-    return weights / weights.sum()
+    kernel: np.ndarray = weights / weights.sum()
+    return kernel
 
 
 @lru_cache(maxsize=32)

@@ -27,8 +27,9 @@ def _far(x: float) -> float:
 @numba.njit(cache=True, fastmath=True, inline="always")
 def _row(source: np.ndarray, r: int, c: int, x0: float, x1: float, x2: float,
          x3: float) -> float:
-    return (x0 * source[r, c] + x1 * source[r, c + 1] + x2 * source[r, c + 2]
-            + x3 * source[r, c + 3])
+    value: float = (x0 * source[r, c] + x1 * source[r, c + 1] + x2 * source[r, c + 2]
+                    + x3 * source[r, c + 3])
+    return value
 
 
 @numba.njit(cache=True, fastmath=True)

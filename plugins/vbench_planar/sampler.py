@@ -55,7 +55,8 @@ def _bilinear(level: np.ndarray, s: float, t: float, background: float) -> float
         d = level[t0 + 1, s0 + 1]
         top = a + fs * (b - a)
         bottom = c + fs * (d - c)
-        return top + ft * (bottom - top)
+        value: float = top + ft * (bottom - top)
+        return value
     return _bilinear_edge(level, s, t, background)
 
 

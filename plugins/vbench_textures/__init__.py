@@ -12,7 +12,8 @@ from vbench_textures.sets import (
     natural_textured_set,
 )
 
-__all__ = ["FolderParams", "folder_set", "natural_holdout_set", "natural_set", "natural_textured_set"]
+__all__ = ["FolderParams", "folder_set", "natural_holdout_set", "natural_set",
+           "natural_textured_set"]
 
 
 @hookimpl

@@ -11,6 +11,9 @@ CORE = REPO / "benchmark" / "vbench"
 PLUGINS = sorted((REPO / "plugins").glob("vbench_*"))
 #: What a plugin may import of the core: the contracts, their helpers and the test kit.
 PUBLIC = {"vbench", "vbench.api", "vbench.imaging", "vbench.geometry", "vbench.testing"}
+#: Packages of plugins/ that register nothing: libraries several plugins share (the iCub
+#: head's eye chain, which both physics simulators load).
+SHARED = {"vbench_headmodel"}
 
 
 def imported_modules(path: Path) -> set[str]:
@@ -39,4 +42,5 @@ def test_plugins_import_only_the_public_api_of_the_core() -> None:
                 if root == "vbench":
                     assert module in PUBLIC, f"{path.relative_to(REPO)} imports {module}"
                 elif root.startswith("vbench_"):
-                    assert root == plugin.name, f"{path.relative_to(REPO)} imports {module}"
+                    assert root in (plugin.name, *SHARED), \
+                        f"{path.relative_to(REPO)} imports {module}"

@@ -7,7 +7,7 @@ from collections.abc import Mapping
 import pytest
 
 from vbench.api import ComponentError, Controller, StereoFrame
-from vbench.jobs import learned_metrics
+from vbench.execution import learned_metrics
 
 
 class Summarising(Controller):

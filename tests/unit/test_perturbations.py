@@ -10,7 +10,8 @@ from pydantic import ValidationError
 from scipy import ndimage
 from support import measure_shift
 
-from vbench.api import Box, CameraModel, apply_homography
+from vbench.api import Box, CameraModel
+from vbench.geometry import apply_homography
 from vbench.observation import Eyes, ScheduledPerturbation
 from vbench_perturbations import AngleParams, BlurParams, CameraRotation, GaussianBlur
 from vbench_perturbations.blur import gaussian_kernel

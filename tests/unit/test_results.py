@@ -10,14 +10,23 @@ import numpy as np
 import pytest
 
 from vbench.errors import VbenchError
+from vbench.jobs import JobResult, JobSpec, Provenance
+from vbench.plugins import default_registry
 from vbench.results import SCHEMA_VERSION, ResultStore
-from vbench.scenario import Job
+from vbench.scenario import build_scenario
+
+SOURCE = Provenance("s.toml", None)
 
 
-def make_job(key: str = "k1", seed: int = 0) -> Job:
-    config = {"backend": {"name": "planar", "params": {}}, "controller": {"name": "random",
-              "label": "random", "params": {}}, "seed": {"root": 7, "index": seed}}
-    return Job(key, "demo", "default", "random", seed, config)
+def make_job(seed: int = 0) -> JobSpec:
+    scenario = build_scenario({"scenario": {"name": "demo", "seed": 7, "seeds": 2},
+                               "controllers": [{"name": "random"}]}, default_registry())
+    return scenario.jobs()[seed]
+
+
+def result(metrics: dict[str, float] | None = None, series: dict[str, np.ndarray] | None = None,
+           artifacts: dict[str, bytes] | None = None) -> JobResult:
+    return JobResult(metrics or {}, series or {}, artifacts or {}, {}, 0.1)
 
 
 def test_a_finished_run_round_trips(tmp_path: Path) -> None:
@@ -25,11 +34,11 @@ def test_a_finished_run_round_trips(tmp_path: Path) -> None:
     series = {"train/error": np.linspace(-3, 3, 1000).astype(np.float32)}
     with ResultStore(db) as store:
         assert store.finished_keys() == set()
-        store.record_finished(make_job(), "s.toml", "abc", {"ame_final": 0.5}, series,
-                              {"state": b"\x00\x01"}, {"vbench": "0.1"}, 1.5,
-                              {"train_s": 1.2})
+        store.record_finished(make_job(), JobResult(
+            {"ame_final": 0.5}, series, {"state": b"\x00\x01"}, {"vbench": "0.1"}, 1.5,
+            {"train_s": 1.2}), Provenance("s.toml", "abc"))
     with ResultStore(db) as store:
-        assert store.finished_keys() == {"k1"}
+        assert store.finished_keys() == {make_job().key}
         (run,) = store.runs()
         assert (run.scenario, run.condition, run.controller, run.backend, run.seed_index,
                 run.status) == ("demo", "default", "random", "planar", 0, "finished")
@@ -46,21 +55,21 @@ def test_a_finished_run_round_trips(tmp_path: Path) -> None:
 
 def test_a_failed_run_is_replaced_when_it_finishes(tmp_path: Path) -> None:
     with ResultStore(tmp_path / "r.db") as store:
-        store.record_failed(make_job(), "s.toml", None, "RuntimeError: x", "tb")
+        store.record_failed(make_job(), SOURCE, "RuntimeError: x", "tb")
         (failed,) = store.runs(status="failed")
         assert failed.error == "RuntimeError: x"
-        store.record_finished(make_job(), "s.toml", None, {"m": 1.0}, {}, {}, {}, 0.1)
+        store.record_finished(make_job(), result({"m": 1.0}), SOURCE)
         (run,) = store.runs()
         assert run.status == "finished" and run.error is None and run.id == failed.id
 
 
 def test_runs_filter_by_scenario_and_status(tmp_path: Path) -> None:
     with ResultStore(tmp_path / "r.db") as store:
-        store.record_finished(make_job("a", 0), "s", None, {}, {}, {}, {}, 0.0)
-        store.record_failed(make_job("b", 1), "s", None, "e", None)
+        store.record_finished(make_job(0), result(), SOURCE)
+        store.record_failed(make_job(1), SOURCE, "e", None)
         assert len(store.runs(scenario="demo")) == 2
         assert store.runs(scenario="other") == []
-        assert [r.job_key for r in store.runs(status="finished")] == ["a"]
+        assert [r.job_key for r in store.runs(status="finished")] == [make_job(0).key]
 
 
 def test_a_file_that_is_not_a_database_is_a_clear_error(tmp_path: Path) -> None:
@@ -81,9 +90,9 @@ def test_another_schema_is_refused(tmp_path: Path) -> None:
 
 def test_a_failed_attempt_drops_what_an_earlier_one_left(tmp_path: Path) -> None:
     with ResultStore(tmp_path / "r.db") as store:
-        run_id = store.record_finished(make_job(), "s", None, {"m": 1.0},
-                                       {"x": np.zeros(3, np.float32)}, {"a": b"1"}, {}, 0.1)
-        store.record_failed(make_job(), "s", None, "boom", None)
+        run_id = store.record_finished(make_job(), result(
+            {"m": 1.0}, {"x": np.zeros(3, np.float32)}, {"a": b"1"}), SOURCE)
+        store.record_failed(make_job(), SOURCE, "boom", None)
         (run,) = store.runs()
         assert run.status == "failed" and run.metrics == {}
         assert store.series_names(run_id) == [] and list(store.artifact_names(run_id)) == []

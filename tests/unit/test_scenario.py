@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import textwrap
 from pathlib import Path
 
@@ -42,13 +43,14 @@ def test_a_valid_scenario_expands_into_jobs(tmp_path: Path, registry: Registry) 
     scenario = load(tmp_path, registry, BASE)
     jobs = scenario.jobs()
     assert scenario.name == "t" and [c.id for c in scenario.conditions] == ["default"]
-    assert [(j.condition, j.controller, j.seed_index) for j in jobs] == [
+    assert [(j.condition, j.label, j.seed_index) for j in jobs] == [
         ("default", "random", 0), ("default", "random", 1)]
     assert len({j.key for j in jobs}) == 2
-    config = jobs[0].config
-    assert config["backend"] == {"name": "planar", "params": config["backend"]["params"]}
-    assert config["backend"]["params"]["focal_px"] == 257.0  # plugin defaults are filled in
-    assert config["protocol"]["train"]["ame_window"] == 500
+    job = jobs[0]
+    assert job.backend.name == "planar"
+    assert job.backend.params.focal_px == 257.0  # type: ignore[attr-defined]  # defaults filled
+    assert job.protocol.train.ame_window == 500
+    assert job.canonical()["backend"]["params"]["focal_px"] == 257.0
 
 
 def test_job_keys_are_stable_across_loads(tmp_path: Path, registry: Registry) -> None:
@@ -130,7 +132,7 @@ def test_duplicate_controller_labels(tmp_path: Path, registry: Registry) -> None
     assert "two controllers are labelled 'random'" in message
     scenario = load(tmp_path, registry, BASE + '\n[[controllers]]\nname = "random"\n'
                                                'label = "random-b"\n')
-    assert {j.controller for j in scenario.jobs()} == {"random", "random-b"}
+    assert {j.label for j in scenario.jobs()} == {"random", "random-b"}
 
 
 def test_onset_must_fall_inside_training(tmp_path: Path, registry: Registry) -> None:
@@ -161,7 +163,7 @@ params = { angle = 0 }
     assert ids == ["angle=2,ame_window=100", "angle=2,ame_window=200",
                    "angle=6,ame_window=100", "angle=6,ame_window=200",
                    "angle=16,ame_window=100", "angle=16,ame_window=200"]
-    assert scenario.conditions[2].config["perturbations"][0]["params"]["angle"] == 6.0
+    assert scenario.conditions[2].spec.perturbations[0].params.angle == 6.0  # type: ignore[attr-defined]
     assert len(scenario.jobs()) == 6 * 2
 
 
@@ -222,8 +224,8 @@ perturbations = [{ name = "tilt", params = { angle = 2 } }]
     assert [c.id for c in scenario.conditions] == [
         "control,ame_window=100", "control,ame_window=200", "tilt,ame_window=100",
         "tilt,ame_window=200"]
-    assert scenario.conditions[0].config["perturbations"] == []
-    assert scenario.conditions[3].config["perturbations"][0]["name"] == "tilt"
+    assert scenario.conditions[0].spec.perturbations == ()
+    assert scenario.conditions[3].spec.perturbations[0].name == "tilt"
 
 
 def test_condition_errors(tmp_path: Path, registry: Registry) -> None:
@@ -241,10 +243,10 @@ def test_set_overrides(tmp_path: Path, registry: Registry) -> None:
                     "scenario.seeds=3", "controllers.random.label=rnd",
                     "protocol.test.enabled=false", "textures.train=natural-holdout")
     job = scenario.jobs()[0]
-    assert job.config["protocol"]["train"]["iterations"] == 400
-    assert job.config["protocol"]["test"]["enabled"] is False
-    assert job.controller == "rnd" and scenario.seeds == 3
-    assert job.config["textures"]["train"] == "natural-holdout"
+    assert job.protocol.train.iterations == 400
+    assert job.protocol.test.enabled is False
+    assert job.label == "rnd" and scenario.seeds == 3
+    assert job.textures.train.canonical() == "natural-holdout"
     assert scenario.overrides[0] == "protocol.train.iterations=400"
 
 
@@ -261,7 +263,22 @@ def test_set_override_errors(tmp_path: Path, registry: Registry) -> None:
     assert "protocol.trian: unknown key; did you mean 'train'?" in message
 
 
-def test_the_shipped_scenarios_validate(registry: Registry) -> None:
+CONTROL_STATES = "results/artifacts/control/default/aec/seed{seed}/controller_state"
+
+
+@pytest.fixture
+def control_states(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A working folder where the control's saved states are (the adaptation scenarios
+    start from them)."""
+    for seed in range(5):
+        state = tmp_path / CONTROL_STATES.format(seed=seed)
+        state.parent.mkdir(parents=True)
+        state.write_bytes(b"")
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def test_the_shipped_scenarios_validate(registry: Registry, control_states: Path) -> None:
     from conftest import SCENARIOS
 
     files = sorted(SCENARIOS.glob("*.toml"))
@@ -270,7 +287,56 @@ def test_the_shipped_scenarios_validate(registry: Registry) -> None:
         assert load_scenario(path, registry).jobs()
 
 
-def test_job_keys_stay_what_stored_runs_were_keyed_by(registry: Registry) -> None:
+#: A hash of every job key of each shipped scenario, as the published leaderboard's runs
+#: were stored (computed at df0b2a1, before the typed contract): rerunning a published
+#: scenario must find its jobs done.
+PUBLISHED_KEYS = {
+    "adaptation.toml": "df7c684154e89249",
+    "aec_rates.toml": "ba2fb9934e47af6b",
+    "blur_sweep.toml": "c5461daf767ab466",
+    "classic_blur.toml": "fdbed69a3365aea4",
+    "classic_pan.toml": "132c600d5cedfe46",
+    "classic_roll.toml": "e87b6cdd5a46d9d4",
+    "classic_tilt.toml": "586680f7878c5a60",
+    "control.toml": "9fef31952904c562",
+    "control_starts_0_10.toml": "aef7611bc636b999",
+    "control_under_insults.toml": "33229efbddcf1437",
+    "pan_sweep.toml": "78d440e5862435c4",
+    "random_baseline.toml": "c68424db890eae35",
+    "roll_sweep.toml": "447b017a34c0d89e",
+    "smoke.toml": "9451f8f3f9e3c0df",
+    "textured_pan_sweep.toml": "f5e5735c959d08cb",
+    "tilt_sweep.toml": "8b1c7859fd834ed2",
+}
+
+
+def test_every_shipped_scenario_keeps_its_published_job_keys(registry: Registry,
+                                                             control_states: Path) -> None:
+    from conftest import SCENARIOS
+
+    for name, pinned in PUBLISHED_KEYS.items():
+        keys = [job.key for job in load_scenario(SCENARIOS / name, registry).jobs()]
+        assert hashlib.sha256(",".join(keys).encode()).hexdigest()[:16] == pinned, name
+
+
+def test_a_missing_start_file_is_named_once_per_key(registry: Registry, tmp_path: Path,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    from conftest import SCENARIOS
+
+    (tmp_path / CONTROL_STATES.format(seed=2)).parent.mkdir(parents=True)
+    (tmp_path / CONTROL_STATES.format(seed=2)).write_bytes(b"")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(SCENARIOS / "control_under_insults.toml", registry)
+    lines = str(info.value).splitlines()
+    assert lines[0].endswith("[condition none]: controllers.0.params.init_state: no such file: "
+                             "results/artifacts/control/default/aec/seed0/controller_state "
+                             "(and 3 more of the 5 seeds)")
+    assert all("seed2" not in line for line in lines)
+
+
+def test_job_keys_stay_what_stored_runs_were_keyed_by(registry: Registry,
+                                                       control_states: Path) -> None:
     """A job's key is its identity in a results database: if it changes, a rerun trains
     every stored job again instead of resuming. This is the key control.toml's first job
     has been stored under (a database written before ``protocol.train.enabled`` existed
@@ -279,9 +345,9 @@ def test_job_keys_stay_what_stored_runs_were_keyed_by(registry: Registry) -> Non
 
     first = load_scenario(SCENARIOS / "control.toml", registry).jobs()[0]
     assert first.key == "1856586d889b4455a8aa"
-    assert "enabled" not in first.config["protocol"]["train"]
+    assert "enabled" not in first.canonical()["protocol"]["train"]
     retest = load_scenario(SCENARIOS / "control_under_insults.toml", registry).jobs()[0]
-    assert retest.config["protocol"]["train"]["enabled"] is False
+    assert retest.canonical()["protocol"]["train"]["enabled"] is False
 
 
 def test_a_test_only_scenario_ignores_the_onsets(tmp_path: Path, registry: Registry) -> None:
@@ -299,7 +365,7 @@ def test_a_test_only_scenario_ignores_the_onsets(tmp_path: Path, registry: Regis
     path = tmp_path / "s.toml"
     path.write_text(textwrap.dedent(text.format(enabled="false")))
     (job,) = load_scenario(path, registry).jobs()  # in the test every insult is on
-    assert job.config["perturbations"][0]["onset"] == 5000
+    assert job.perturbations[0].onset == 5000
     path.write_text(textwrap.dedent(text.format(enabled="true")))
     with pytest.raises(ScenarioError, match=r"perturbations\.0\.onset: 5000 is not before"):
         load_scenario(path, registry)

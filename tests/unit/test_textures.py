@@ -9,7 +9,8 @@ import pytest
 from PIL import Image
 
 from vbench.api import ComponentError, TextureSet
-from vbench_textures import folder_set, natural_textured_set
+from vbench.plugins import Registry
+from vbench.textures import load_texture_set
 from vbench_textures.sets import HARD_CAMPUS_IMAGES
 
 
@@ -26,33 +27,36 @@ def test_training_and_test_sets_are_disjoint_natural_images(natural: TextureSet,
         assert not pixels.flags.writeable
 
 
-def test_a_folder_of_images(tmp_path: Path) -> None:
+def test_a_folder_of_images(tmp_path: Path, registry: Registry) -> None:
     rng = np.random.default_rng(0)
     Image.fromarray((rng.random((40, 60, 3)) * 255).astype(np.uint8)).save(tmp_path / "b.png")
     Image.fromarray((rng.random((50, 50)) * 255).astype(np.uint8)).save(tmp_path / "a.jpg")
     (tmp_path / "notes.txt").write_text("not an image")
-    textures = folder_set(str(tmp_path))
+    textures = load_texture_set(registry, f"folder:{tmp_path}")
+    assert load_texture_set(registry, {"name": "folder", "params": {"path": str(tmp_path)}}
+                            ).textures == textures.textures  # the same as a table
     assert [t.name.rsplit("/", 1)[-1] for t in textures.textures] == ["a.jpg", "b.png"]
     assert textures.textures[1].pixels.shape == (40, 40)
 
 
-def test_folder_errors(tmp_path: Path) -> None:
-    with pytest.raises(ComponentError, match="needs a path"):
-        folder_set(None)
+def test_folder_errors(tmp_path: Path, registry: Registry) -> None:
+    with pytest.raises(ComponentError, match="path: required key is missing"):
+        load_texture_set(registry, "folder")
     with pytest.raises(ComponentError, match="not found"):
-        folder_set(str(tmp_path / "missing"))
+        load_texture_set(registry, f"folder:{tmp_path / 'missing'}")
     with pytest.raises(ComponentError, match="holds no images"):
-        folder_set(str(tmp_path))
+        load_texture_set(registry, f"folder:{tmp_path}")
     (tmp_path / "broken.png").write_bytes(b"not a png")
     with pytest.raises(ComponentError, match=r"cannot read texture image .*broken\.png"):
-        folder_set(str(tmp_path))
+        load_texture_set(registry, f"folder:{tmp_path}")
 
 
-def test_the_textured_set_is_natural_without_the_hard_five(natural: TextureSet) -> None:
-    textured = natural_textured_set()
+def test_the_textured_set_is_natural_without_the_hard_five(natural: TextureSet,
+                                                           registry: Registry) -> None:
+    textured = load_texture_set(registry, "natural-textured")
     assert len(textured) == 19
     names = [t.name.rsplit("/", 1)[-1] for t in natural.textures]
     kept = [t.name.rsplit("/", 1)[-1] for t in textured.textures]
     assert kept == [name for name in names if name not in HARD_CAMPUS_IMAGES]
     with pytest.raises(ComponentError, match="takes no argument"):
-        natural_textured_set("x")
+        load_texture_set(registry, "natural-textured:x")

@@ -13,9 +13,9 @@ import click
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from vbench.api import COMMAND_PROBE
 from vbench.commands.options import db_option
 from vbench.errors import VbenchError
-from vbench.api import COMMAND_PROBE
 from vbench.figures import landscape_figure
 from vbench.landscape import Landscape, offsets_from_text, probe_landscape, settling_offset
 from vbench.plugins import Registry, default_registry

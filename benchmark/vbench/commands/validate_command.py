@@ -16,7 +16,7 @@ def validate(scenario_file: str, overrides: tuple[str, ...]) -> int:
     """Validate SCENARIO_FILE (schema, plugins, parameters) and list its jobs."""
     scenario = load_scenario(scenario_file, default_registry(), overrides)
     jobs = scenario.jobs()
-    controllers = sorted({job.controller for job in jobs})
+    controllers = sorted({job.label for job in jobs})
     click.echo(f"{scenario_file}: ok: scenario '{scenario.name}', "
                f"{len(scenario.conditions)} condition(s), {len(controllers)} controller(s), "
                f"{scenario.seeds} seed(s) -> {len(jobs)} job(s)")

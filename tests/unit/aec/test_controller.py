@@ -10,9 +10,9 @@ import pytest
 from PIL import Image
 from pydantic import ValidationError
 
+from vbench import startfiles
 from vbench.api import (
     PAPER_ACTIONS_DEG,
-    RESTORING,
     ComponentError,
     ControllerContext,
     StereoFrame,
@@ -64,8 +64,7 @@ def test_parameters_are_validated() -> None:
         AECParams(basis_rate=-1)
     with pytest.raises(ValidationError, match="pursuit_steps"):
         AECParams(bases=4, pursuit_steps=5)
-    with pytest.raises(ValidationError, match="no state file at /nope"):
-        AECParams(init_state="/nope")
+    assert startfiles.missing(AECParams(init_state="/nope"), 5) == [("init_state", "/nope")]
 
 
 def test_a_step_returns_an_action_and_reports_both_errors(natural) -> None:  # type: ignore[no-untyped-def]
@@ -102,10 +101,13 @@ def test_save_and_load_give_identical_subsequent_actions(natural, tmp_path: Path
 def test_init_state_loads_per_seed_and_bad_states_are_clear_errors(natural,  # type: ignore[no-untyped-def]
                                                                    tmp_path: Path) -> None:
     AEC(AECParams(), context(3)).save_state(tmp_path / "seed1.npz")
-    loaded = AEC(AECParams(init_state=str(tmp_path / "seed{seed}.npz")), context(4, index=1))
+    per_seed = AECParams(init_state=str(tmp_path / "seed{seed}.npz"))
+    loaded = AEC(startfiles.for_seed(per_seed, 1), context(4, index=1))
     assert loaded.coders[0].dictionary.shape == (288, 128)
+    assert startfiles.missing(per_seed, 3) == [("init_state", str(tmp_path / "seed0.npz")),
+                                               ("init_state", str(tmp_path / "seed2.npz"))]
     with pytest.raises(ComponentError, match="state file not found"):
-        AEC(AECParams(init_state=str(tmp_path / "seed{seed}.npz")), context(4, index=2))
+        AEC(startfiles.for_seed(per_seed, 2), context(4, index=2))
     (tmp_path / "junk").write_bytes(b"junk")
     with pytest.raises(ComponentError, match="cannot read state file"):
         AEC(AECParams(init_state=str(tmp_path / "junk")), context(4))
@@ -115,13 +117,10 @@ def test_init_state_loads_per_seed_and_bad_states_are_clear_errors(natural,  # t
 
 def test_a_rebuild_for_a_stored_state_does_not_need_the_initial_one(tmp_path: Path) -> None:
     missing = str(tmp_path / "moved" / "controller_state")
-    params = AECParams.model_validate({"init_state": missing}, context={RESTORING: True})
-    sequence = np.random.SeedSequence(4)
-    rebuilt = AEC(params, ControllerContext(np.random.default_rng(sequence), sequence,
-                                            restoring=True))
+    params = AECParams.model_validate({"init_state": missing})  # checked by the core, later
+    assert startfiles.missing(params, 1) == [("init_state", missing)]
+    rebuilt = AEC(startfiles.without_start(params), context(4))
     assert rebuilt.coders[0].dictionary.shape == (288, 128)  # started afresh, nothing loaded
-    with pytest.raises(ValidationError, match="no state file"):
-        AECParams.model_validate({"init_state": missing})
     with pytest.raises(ComponentError, match="state file not found"):
         AEC(params, context(4))
 

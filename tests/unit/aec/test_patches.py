@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.lib.stride_tricks import sliding_window_view
 
-from vbench.api import pyramid_reduce
+from vbench.imaging import pyramid_reduce
 from vbench_aec.patches import Scale
 
 COARSE = Scale("coarse", 128, 3, 8, 1)
