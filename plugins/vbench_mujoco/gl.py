@@ -54,18 +54,20 @@ def probe(timeout_s: float) -> None:
     """Make a GL context in a child process; raise a ComponentError if that fails."""
     platform = os.environ.get("MUJOCO_GL", "egl")
     if platform not in _probed:
-        _probed[platform] = _run_probe(platform, timeout_s)
+        _probed[platform] = run_probe(platform, timeout_s)
     error = _probed[platform]
     if error is not None:
         raise ComponentError(error)
 
 
-def _run_probe(platform: str, timeout_s: float) -> str | None:
+def run_probe(platform: str, timeout_s: float) -> str | None:
+    """Make a context on ``platform`` in a child process: None, or what went wrong."""
     hint = (f"mujoco backend: cannot create a headless OpenGL context (MUJOCO_GL={platform}). "
             f"On Debian/Ubuntu install the EGL/Mesa stack: apt-get install {APT_PACKAGES}")
     try:
         result = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True,
-                                timeout=timeout_s, env=dict(os.environ), check=False)
+                                timeout=timeout_s, check=False,
+                                env={**os.environ, "MUJOCO_GL": platform})
     except subprocess.TimeoutExpired:
         return f"{hint} (the probe hung for {timeout_s:g} s)"
     if result.returncode == 0 and result.stdout.strip().endswith("ok"):

@@ -1,0 +1,165 @@
+"""The mujoco and pybullet backends keep the Backend contract as planar does."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+import pytest
+from conftest import build
+from pydantic import ValidationError
+
+from vbench.api import Backend, Box, ComponentError, Texture, TextureSet
+from vbench.plugins import Registry
+from vbench_headmodel import HeadModel, to_mjcf, to_urdf
+from vbench_mujoco import MujocoParams, gl
+from vbench_mujoco.backend import import_mujoco
+from vbench_pybullet import PybulletParams
+from vbench_pybullet.backend import import_pybullet, mip_chain
+
+# a GL render of a sub-box may round a pixel differently from the whole image's
+GL_ROUNDING = 2.0 / 255.0
+
+
+def test_render_shape_dtype_and_values(simulator: Backend, natural: TextureSet) -> None:
+    simulator.set_stimulus(natural.textures[0], 2.0)
+    simulator.set_vergence(simulator.target_vergence_deg())
+    for box in (simulator.camera.central_box(128, 128), Box(3, 7, 50, 20),
+                Box(-10, -10, 340, 260), simulator.camera.sensor):
+        image = simulator.render("left", box)
+        assert image.shape == box.shape and image.dtype == np.float32
+        assert np.all(np.isfinite(image)) and image.min() >= 0.0 and image.max() <= 1.0
+    image = simulator.render("right", Box(-10, -10, 340, 260))
+    assert np.all(image[:10, :] == 0.0) and np.all(image[:, :10] == 0.0)
+    assert np.all(image[-10:, :] == 0.0) and np.all(image[:, -10:] == 0.0)
+    # at 2 m the 1 m plane spans ~128 px: the image corners show the gray background
+    assert image[20, 20] == pytest.approx(0.5, abs=1.0 / 255.0)
+    assert simulator.render("left", simulator.camera.central_box(64, 64)).std() > 0.01
+    assert np.all(simulator.render("left", Box(400, 300, 8, 8)) == 0.0)
+
+
+def test_a_box_is_the_crop_of_the_full_image(simulator: Backend, natural: TextureSet) -> None:
+    simulator.set_stimulus(natural.textures[4], 1.3)
+    simulator.set_vergence(simulator.target_vergence_deg() + 0.7)
+    for eye in ("left", "right"):
+        full = simulator.render(eye, simulator.camera.sensor)
+        for box in (Box(3, 7, 50, 20), simulator.camera.central_box(128, 128),
+                    simulator.camera.central_box(72, 72), Box(250, 180, 70, 60)):
+            crop = simulator.camera.sensor.crop(full, box)
+            difference = np.abs(simulator.render(eye, box) - crop)
+            assert difference.max() <= GL_ROUNDING + 1e-6, (eye, box)
+            assert difference.mean() < 1e-3, (eye, box)
+
+
+def test_vergence_is_clipped_to_its_range(simulator: Backend) -> None:
+    assert simulator.vergence_limits == (0.0, 20.0)
+    assert simulator.set_vergence(35.0) == 20.0 and simulator.vergence_deg == 20.0
+    assert simulator.set_vergence(-3.0) == 0.0
+    assert simulator.set_vergence(4.5) == 4.5
+
+
+@pytest.mark.parametrize("name", ["mujoco", "pybullet"])
+def test_vergence_limits_are_also_the_joints(registry: Registry, name: str) -> None:
+    backend = build(registry, name, vergence_min_deg=-10.0, vergence_max_deg=90.0)
+    try:
+        lo, hi = HeadModel().vergence_limits_deg()
+        assert backend.vergence_limits == (max(-10.0, lo), min(90.0, hi))
+        assert backend.set_vergence(95.0) == backend.vergence_limits[1]
+    finally:
+        backend.close()
+
+
+def test_every_natural_texture_is_shown(simulator: Backend, natural: TextureSet) -> None:
+    box = simulator.camera.central_box(32, 32)
+    for index, texture in enumerate(natural.textures):
+        depth = (0.5, 1.0, 2.0)[index % 3]
+        simulator.set_stimulus(texture, depth)
+        simulator.set_vergence(simulator.target_vergence_deg())
+        image = simulator.render("right", box)
+        assert np.all(np.isfinite(image)) and image.std() > 0.005, texture.name
+        assert simulator.depth_m == depth
+
+
+def test_a_texture_of_another_size(simulator: Backend, natural: TextureSet) -> None:
+    pixels = natural.textures[2].pixels[:200, :200].copy()
+    simulator.set_stimulus(Texture("crop200", pixels), 1.0)
+    assert simulator.render("left", simulator.camera.central_box(32, 32)).std() > 0.005
+    simulator.set_stimulus(natural.textures[2], 1.0)
+
+
+def test_bad_stimuli_are_errors(simulator: Backend) -> None:
+    with pytest.raises(ComponentError, match="square"):
+        simulator.set_stimulus(Texture("x", np.zeros((8, 9), np.float32)), 1.0)
+    with pytest.raises(ComponentError, match="depth"):
+        simulator.set_stimulus(Texture("y", np.zeros((8, 8), np.float32)), -1.0)
+
+
+@pytest.mark.parametrize("name", ["mujoco", "pybullet"])
+def test_render_before_stimulus_and_after_close_are_errors(registry: Registry,
+                                                           name: str) -> None:
+    backend = build(registry, name)
+    with pytest.raises(ComponentError, match="set_stimulus"):
+        backend.render("left", Box(0, 0, 8, 8))
+    backend.close()
+    backend.close()
+    with pytest.raises(ComponentError, match="closed"):
+        backend.render("left", Box(0, 0, 8, 8))
+
+
+@pytest.mark.parametrize("model", [MujocoParams, PybulletParams])
+def test_params_are_validated(model: type[MujocoParams] | type[PybulletParams]) -> None:
+    assert model().width == 320 and model().focal_px == 257.0 and model().baseline_m == 0.068
+    with pytest.raises(ValidationError):
+        model(focal_px=-1)
+    with pytest.raises(ValidationError, match="vergence_min_deg"):
+        model(vergence_min_deg=10, vergence_max_deg=5)
+    with pytest.raises(ValidationError):
+        model(colour=True)  # type: ignore[call-arg]
+    for name, field in model.model_fields.items():
+        assert field.description, name
+
+
+def test_the_registry_lists_both(registry: Registry) -> None:
+    assert {"mujoco", "pybullet"} <= set(registry.names("backend"))
+    assert registry.get("backend", "mujoco").params is MujocoParams
+    assert registry.get("backend", "pybullet").params is PybulletParams
+
+
+def test_a_missing_simulator_says_what_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "pybullet", None)
+    with pytest.raises(ComponentError, match=r"pip install 'vbench\[pybullet\]'"):
+        import_pybullet()
+    monkeypatch.setitem(sys.modules, "mujoco", None)
+    with pytest.raises(ComponentError, match=r"pip install 'vbench\[mujoco\]'"):
+        import_mujoco(MujocoParams())
+
+
+def test_a_missing_gl_is_a_clear_error_not_a_crash() -> None:
+    """The probe runs in a child process: a GL platform that cannot come up is reported
+    with the apt packages to install."""
+    message = gl.run_probe("no-such-platform", 60.0)
+    assert message is not None and gl.APT_PACKAGES in message
+    assert gl.run_probe("egl", 60.0) is None
+
+
+def test_the_head_model_describes_both_simulators() -> None:
+    head = HeadModel()
+    urdf, mjcf = to_urdf(head), to_mjcf(head)
+    for name in ("eyes_tilt", "l_eye_pan", "r_eye_pan"):
+        assert f'name="{name}"' in urdf and f'name="{name}"' in mjcf
+    assert head.eye_offset("left") == (-0.034, 0.0, 0.0)
+    assert head.fovy_deg == pytest.approx(math.degrees(2 * math.atan(120 / 257)))
+    assert head.vergence_limits_deg() == (-100.0, 100.0)
+    with pytest.raises(ValueError):
+        HeadModel(focal_px=0.0)
+
+
+def test_the_mip_chain_keeps_the_texture_in_place() -> None:
+    ramp = np.tile(np.linspace(0.0, 1.0, 426, dtype=np.float32), (426, 1))
+    chain = mip_chain(ramp)
+    assert [level.shape[0] for level in chain] == [426, 213, 106, 53, 26, 13]
+    for level in chain:
+        m = level.shape[0]
+        centres = (np.arange(m) + 0.5) / m  # where texel k sits on the square
+        np.testing.assert_allclose(level[0], centres * 426 / 425 - 0.5 / 425, atol=2e-3)
