@@ -135,12 +135,16 @@ def test_a_missing_simulator_says_what_to_install(monkeypatch: pytest.MonkeyPatc
         import_mujoco(MujocoParams())
 
 
-def test_a_missing_gl_is_a_clear_error_not_a_crash() -> None:
-    """The probe runs in a child process: a GL platform that cannot come up is reported
-    with the apt packages to install."""
+def test_a_missing_gl_is_a_clear_error_not_a_crash(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The probe runs in a child process: a GL that cannot come up is reported with the
+    apt packages to install."""
+    assert gl.run_probe("egl", 60.0) is None
     message = gl.run_probe("no-such-platform", 60.0)
     assert message is not None and gl.APT_PACKAGES in message
-    assert gl.run_probe("egl", 60.0) is None
+    # no EGL vendor library (what a missing libegl-mesa0 looks like to libglvnd)
+    monkeypatch.setenv("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent/egl_vendor.json")
+    message = gl.run_probe("egl", 60.0)
+    assert message is not None and gl.APT_PACKAGES in message
 
 
 def test_the_head_model_describes_both_simulators() -> None:
