@@ -104,12 +104,17 @@ def import_mujoco(params: MujocoParams) -> Any:
 class MujocoBackend(Backend):
     """Renders any pixel box of either eye of the head model with MuJoCo's OpenGL renderer."""
 
-    def __init__(self, params: MujocoParams | None = None) -> None:
+    def __init__(self, params: MujocoParams | None = None, head: HeadModel | None = None) -> None:
+        """``head`` replaces the head model built from the parameters (its baseline,
+        image size and focal length must then agree with them)."""
         self.params = params or MujocoParams()
         p = self.params
         self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
-        self.head = HeadModel(baseline_m=p.baseline_m, width=p.width, height=p.height,
-                              focal_px=p.focal_px)
+        self.head = head or HeadModel(baseline_m=p.baseline_m, width=p.width,
+                                      height=p.height, focal_px=p.focal_px)
+        if (self.head.baseline_m, self.head.width, self.head.height, self.head.focal_px) != (
+                p.baseline_m, p.width, p.height, p.focal_px):
+            raise ComponentError("mujoco: the head model's cameras differ from the parameters")
         lo, hi = self.head.vergence_limits_deg()
         self.vergence_limits = (max(p.vergence_min_deg, lo), min(p.vergence_max_deg, hi))
         if self.vergence_limits[0] >= self.vergence_limits[1]:

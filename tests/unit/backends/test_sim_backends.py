@@ -167,3 +167,25 @@ def test_the_mip_chain_keeps_the_texture_in_place() -> None:
         m = level.shape[0]
         centres = (np.arange(m) + 0.5) / m  # where texel k sits on the square
         np.testing.assert_allclose(level[0], centres * 426 / 425 - 0.5 / 425, atol=2e-3)
+
+
+@pytest.mark.parametrize("name", ["mujoco", "pybullet"])
+def test_the_head_shell_stays_out_of_the_eyes(natural: TextureSet, name: str) -> None:
+    """Even a shell right in front of the eyes (MuJoCo: a geom group the eye cameras skip;
+    pybullet: loaded without visual shapes) leaves the images as they were."""
+    from vbench_mujoco import MujocoBackend
+    from vbench_pybullet import PybulletBackend
+
+    factory = MujocoBackend if name == "mujoco" else PybulletBackend
+    visor = HeadModel(head_geoms=(((0.0, 0.0, 0.2), (0.3, 0.3, 0.01)),))
+    images = []
+    for head in (HeadModel(), visor):
+        backend = factory(head=head)
+        backend.set_stimulus(natural.textures[1], 1.0)
+        backend.set_vergence(backend.target_vergence_deg())
+        images.append([backend.render(eye, backend.camera.central_box(64, 64))
+                       for eye in ("left", "right")])
+        backend.close()
+    np.testing.assert_array_equal(images[0], images[1])
+    with pytest.raises(ComponentError, match="head model"):
+        factory(head=HeadModel(focal_px=300.0))
