@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from vbench import hookimpl
+from vbench.api import ControllerRegistrar, NoParams
 
 
 def normalised(patch: np.ndarray) -> np.ndarray:
@@ -72,8 +73,8 @@ def controller_plugin(plugin: str, **factories: Callable[..., Any]) -> object:
 
         @staticmethod
         @hookimpl
-        def vbench_register_controllers(register):  # type: ignore[no-untyped-def]
+        def vbench_register_controllers(register: ControllerRegistrar) -> None:
             for name, factory in factories.items():
-                register(name, factory)
+                register(name, factory, params=NoParams)
 
     return Plugin()

@@ -8,7 +8,7 @@ import pytest
 
 import vbench.plugins as plugins
 from vbench import hookimpl
-from vbench.api import NoParams
+from vbench.api import ControllerRegistrar, NoParams
 from vbench.cli import main
 from vbench.errors import ComponentError
 from vbench.plugins import load_registry
@@ -34,7 +34,7 @@ class RaisingPlugin:
 
     @staticmethod
     @hookimpl
-    def vbench_register_controllers(register):  # type: ignore[no-untyped-def]
+    def vbench_register_controllers(register: ControllerRegistrar) -> None:
         raise RuntimeError("boom in registration")
 
 
@@ -43,7 +43,7 @@ class GoodPlugin:
 
     @staticmethod
     @hookimpl
-    def vbench_register_controllers(register):  # type: ignore[no-untyped-def]
+    def vbench_register_controllers(register: ControllerRegistrar) -> None:
         register("still", lambda params, context: None, params=NoParams,
                  description="a controller registered in-process")
 

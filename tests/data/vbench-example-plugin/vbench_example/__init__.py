@@ -7,7 +7,7 @@ import os
 from pydantic import Field
 
 from vbench import hookimpl
-from vbench.api import Controller, ControllerContext, Params, StereoFrame
+from vbench.api import Controller, ControllerContext, ControllerRegistrar, Params, StereoFrame
 
 
 class SteadyParams(Params):
@@ -35,6 +35,6 @@ class Steady(Controller):
 
 
 @hookimpl
-def vbench_register_controllers(register):  # type: ignore[no-untyped-def]
+def vbench_register_controllers(register: ControllerRegistrar) -> None:
     register("steady", Steady, params=SteadyParams,
              description="moves by a constant step (a third-party example)")

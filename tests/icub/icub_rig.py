@@ -1,0 +1,122 @@
+"""The test rig of the iCub plugin: one network namespace with only ``lo`` up.
+
+yarpserver always opens a multicast fallback (224.2.1.1): everything YARP runs in a
+namespace of its own, held by a sleeping process. Subprocesses enter it with
+``nsenter``; the pytest process enters it (its calling thread, with ``setns``) around
+each test and leaves afterwards. Every process started here is killed at teardown.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import signal
+import subprocess
+import threading
+import time
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+CLONE_NEWNET = 0x40000000
+_libc = ctypes.CDLL(None, use_errno=True)
+
+
+def setns(fd: int) -> None:
+    """Move the calling thread into the network namespace of ``fd``."""
+    if _libc.setns(fd, CLONE_NEWNET) != 0:
+        errno = ctypes.get_errno()
+        raise OSError(errno, f"setns: {os.strerror(errno)}")
+
+
+class NetNamespace:
+    """A network namespace with only loopback up, held by ``unshare -n sleep``."""
+
+    def __init__(self) -> None:
+        own = os.readlink("/proc/self/ns/net")
+        self.holder = subprocess.Popen(["unshare", "-n", "sleep", "infinity"],
+                                       start_new_session=True)
+        try:
+            deadline = time.monotonic() + 10.0
+            while os.readlink(f"/proc/{self.holder.pid}/ns/net") == own:
+                if self.holder.poll() is not None or time.monotonic() > deadline:
+                    raise RuntimeError("unshare -n did not make a network namespace "
+                                       "(the rig needs root)")
+                time.sleep(0.005)
+            subprocess.run(self.argv(["ip", "link", "set", "lo", "up"]), check=True)
+            self._fd = os.open(f"/proc/{self.holder.pid}/ns/net", os.O_RDONLY)
+        except BaseException:
+            self.close()
+            raise
+        self._home = os.open("/proc/self/ns/net", os.O_RDONLY)
+
+    def argv(self, argv: Sequence[str]) -> list[str]:
+        """``argv`` run inside the namespace."""
+        return ["nsenter", "-t", str(self.holder.pid), "-n", "--", *argv]
+
+    @contextlib.contextmanager
+    def entered(self) -> Iterator[None]:
+        """The calling thread inside the namespace for the duration."""
+        if threading.current_thread() is not threading.main_thread():
+            raise RuntimeError("enter the namespace from the main thread")
+        setns(self._fd)
+        try:
+            yield
+        finally:
+            setns(self._home)
+
+    def close(self) -> None:
+        for fd in ("_fd", "_home"):
+            if hasattr(self, fd):
+                os.close(getattr(self, fd))
+                delattr(self, fd)
+        stop(self.holder)
+
+
+def stop(process: subprocess.Popen[bytes] | subprocess.Popen[str],
+         timeout: float = 5.0) -> None:
+    """SIGTERM the process's group, SIGKILL it after ``timeout``; reap the process."""
+    for sig, wait in ((signal.SIGTERM, timeout), (signal.SIGKILL, timeout)):
+        if process.poll() is not None:
+            break
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, sig)
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            process.wait(wait)
+    # whatever the group still holds (children of a process that died first)
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGKILL)
+
+
+class Processes:
+    """Processes started in the namespace, each in a group of its own; all stopped at close."""
+
+    def __init__(self, netns: NetNamespace, env: dict[str, str], logs: Path) -> None:
+        self.netns, self.env, self.logs = netns, env, logs
+        self.started: list[subprocess.Popen[str]] = []
+
+    def start(self, name: str, argv: Sequence[str], *,
+              stdout_pipe: bool = False) -> subprocess.Popen[str]:
+        """Start ``argv`` in the namespace; stderr (and stdout unless piped) go to a log."""
+        self.logs.mkdir(parents=True, exist_ok=True)
+        log = open(self.logs / f"{name}.log", "w")  # noqa: SIM115 - closed with the child
+        try:
+            process = subprocess.Popen(
+                self.netns.argv(argv), env=self.env, text=True, start_new_session=True,
+                stdin=subprocess.DEVNULL, stderr=log,
+                stdout=subprocess.PIPE if stdout_pipe else log)
+        finally:
+            log.close()
+        self.started.append(process)
+        return process
+
+    def log(self, name: str) -> str:
+        path = self.logs / f"{name}.log"
+        return path.read_text(errors="replace") if path.is_file() else ""
+
+    def close(self) -> None:
+        while self.started:
+            process = self.started.pop()
+            stop(process)
+            if process.stdout is not None:
+                process.stdout.close()
