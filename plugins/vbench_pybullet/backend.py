@@ -219,7 +219,7 @@ class PybulletBackend(Backend):
                                       physicsClientId=self._client))
 
     def _load_texture(self, pixels: np.ndarray) -> int:
-        handle, path = tempfile.mkstemp(suffix=".png", prefix="vbench_texture_")
+        handle, path = tempfile.mkstemp(suffix=".bmp", prefix="vbench_texture_")
         os.close(handle)
         try:
             gray = (np.clip(pixels, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
