@@ -128,7 +128,7 @@ class MujocoBackend(Backend):
         self._render: Any = None
         self._scene: Any = None
         self._texture_size = 0
-        self._texture_name: str | None = None
+        self._shown: np.ndarray | None = None  # the pixels on the GPU (by identity)
         self._depth = 1.0
         self._vergence = 0.5 * (self.vergence_limits[0] + self.vergence_limits[1])
         self._posed = False
@@ -203,7 +203,7 @@ class MujocoBackend(Backend):
                       for name in (self.head.tilt.name, self.head.left_pan.name,
                                    self.head.right_pan.name)}
         self._texture_size = size
-        self._texture_name = None
+        self._shown = None
         self._posed = False
 
     # --- state ---------------------------------------------------------------------
@@ -221,9 +221,9 @@ class MujocoBackend(Backend):
         size = int(pixels.shape[0])
         if size != self._texture_size:
             self._build(size)
-        if texture.name != self._texture_name:
+        if pixels is not self._shown:  # by identity: names need not be unique
             self._upload(pixels)
-            self._texture_name = texture.name
+            self._shown = pixels
         self._posed = False
 
     def _upload(self, pixels: np.ndarray) -> None:

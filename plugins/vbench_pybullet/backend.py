@@ -162,9 +162,11 @@ class PybulletBackend(Backend):
         self._robot = self._load_head()
         self._joints, self._links = self._index_joints()
         self._stimulus = self._make_stimulus()
-        self._textures: dict[tuple[str, int], int] = {}
-        self._mips: dict[str, list[np.ndarray]] = {}
-        self._shown: tuple[str, int] | None = None
+        # by the identity of the pixels (names need not be unique), which are held here
+        self._pixels: dict[int, np.ndarray] = {}
+        self._mips: dict[int, list[np.ndarray]] = {}
+        self._textures: dict[tuple[int, int], int] = {}
+        self._shown: tuple[int, int] | None = None
         self._texture: Texture | None = None
         self._depth = 1.0
         self._vergence = 0.5 * (self.vergence_limits[0] + self.vergence_limits[1])
@@ -242,14 +244,16 @@ class PybulletBackend(Backend):
         if pixels.ndim != 2 or pixels.shape[0] != pixels.shape[1]:
             raise ComponentError(f"pybullet: texture '{texture.name}' must be a square 2-D "
                                  "array")
-        if self._texture is None or texture.name != self._texture.name:
-            self._mips[texture.name] = mip_chain(pixels) if self.params.sampling == "mipmap" \
+        ident = id(pixels)
+        if ident not in self._mips:
+            self._pixels[ident] = pixels
+            self._mips[ident] = mip_chain(pixels) if self.params.sampling == "mipmap" \
                 else [np.asarray(pixels, dtype=np.float32)]
         self._texture = texture
         self._depth = float(depth_m)
-        key = (texture.name, self.level())
+        key = (ident, self.level())
         if key not in self._textures:
-            self._textures[key] = self._load_texture(self._mips[texture.name][key[1]])
+            self._textures[key] = self._load_texture(self._mips[ident][key[1]])
         if key != self._shown:
             self._pb.changeVisualShape(self._stimulus, -1, textureUniqueId=self._textures[key],
                                        physicsClientId=self._client)
@@ -263,7 +267,7 @@ class PybulletBackend(Backend):
         point, rounded and clamped to the chain."""
         if self._texture is None:
             raise ComponentError("pybullet: no stimulus yet")
-        chain = self._mips[self._texture.name]
+        chain = self._mips[id(self._texture.pixels)]
         if len(chain) == 1:
             return 0
         size = self._texture.pixels.shape[0]

@@ -8,7 +8,7 @@ from collections.abc import Iterator
 
 import numpy as np
 import pytest
-from conftest import build
+from simulators import SIMULATORS, build, simulator_fixture
 from support import measure_shift, ncc
 
 from vbench.api import Backend, Perturbation, TextureSet
@@ -22,6 +22,11 @@ WINDOW = (128, 128)
 #: the largest residual allowed (px): mujoco samples bilinearly from mip-maps, pybullet
 #: takes the nearest texel
 TOLERANCE_PX = {"mujoco": 0.25, "pybullet": 0.75}
+
+
+@pytest.fixture(scope="module", params=SIMULATORS)
+def simulator(request: pytest.FixtureRequest, registry: Registry) -> Iterator[Backend]:
+    yield from simulator_fixture(request, registry)
 
 
 @pytest.fixture(scope="module")

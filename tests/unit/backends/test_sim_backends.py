@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Iterator
 
 import numpy as np
 import pytest
-from conftest import build
 from pydantic import ValidationError
+from simulators import SIMULATORS, build, simulator_fixture
 
 from vbench.api import Backend, Box, ComponentError, Texture, TextureSet
 from vbench.plugins import Registry
@@ -20,6 +21,11 @@ from vbench_pybullet.backend import import_pybullet, mip_chain
 
 # a GL render of a sub-box may round a pixel differently from the whole image's
 GL_ROUNDING = 2.0 / 255.0
+
+
+@pytest.fixture(scope="module", params=SIMULATORS)
+def simulator(request: pytest.FixtureRequest, registry: Registry) -> Iterator[Backend]:
+    yield from simulator_fixture(request, registry)
 
 
 def test_render_shape_dtype_and_values(simulator: Backend, natural: TextureSet) -> None:
@@ -189,3 +195,14 @@ def test_the_head_shell_stays_out_of_the_eyes(natural: TextureSet, name: str) ->
     np.testing.assert_array_equal(images[0], images[1])
     with pytest.raises(ComponentError, match="head model"):
         factory(head=HeadModel(focal_px=300.0))
+
+
+def test_textures_are_told_apart_by_their_pixels_not_their_names(simulator: Backend,
+                                                                 natural: TextureSet) -> None:
+    box = simulator.camera.central_box(32, 32)
+    images = []
+    for index in (6, 7):
+        simulator.set_stimulus(Texture("same name", natural.textures[index].pixels), 1.0)
+        simulator.set_vergence(simulator.target_vergence_deg())
+        images.append(simulator.render("left", box))
+    assert np.abs(images[0] - images[1]).mean() > 0.01

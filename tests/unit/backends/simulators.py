@@ -1,4 +1,7 @@
-"""The simulator backends, built through the registry as a scenario builds them."""
+"""The simulator backends, built through the registry as a scenario builds them.
+
+(Not a conftest.py: a second ``conftest`` module would shadow tests/conftest.py.)
+"""
 
 from __future__ import annotations
 
@@ -21,8 +24,8 @@ def build(registry: Registry, name: str, **params: object) -> Backend:
     return backend
 
 
-@pytest.fixture(scope="module", params=SIMULATORS)
-def simulator(request: pytest.FixtureRequest, registry: Registry) -> Iterator[Backend]:
+def simulator_fixture(request: pytest.FixtureRequest, registry: Registry) -> Iterator[Backend]:
+    """Body of the module-scoped ``simulator`` fixture of the test modules."""
     backend = build(registry, request.param)
     yield backend
     backend.close()
