@@ -14,7 +14,7 @@ import sys
 from vbench.api import ComponentError
 
 APT_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1"
-PIP_HINT = "pip install 'vbench[mujoco]'"
+PIP_HINT = "install the mujoco extra: pip install 'vbench[mujoco]'"
 
 _PROBE = """
 import mujoco

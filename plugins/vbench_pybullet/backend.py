@@ -45,7 +45,7 @@ from vbench.api import (
 )
 from vbench_headmodel import EYE_LINKS, HeadModel, to_urdf
 
-PIP_HINT = "pip install 'vbench[pybullet]'"
+PIP_HINT = "install the pybullet extra: pip install 'vbench[pybullet]'"
 NEAR_M = 0.01
 FAR_M = 100.0
 
