@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from vbench.api import ControllerContext
-from vbench.observation import Eyes
+from vbench.testing import Viewer
 from vbench_classic import (
     Correlation,
     CorrelationParams,
@@ -29,5 +29,5 @@ def test_controller_step(benchmark, natural, cls, params) -> None:  # type: igno
     backend = PlanarBackend()
     backend.set_stimulus(natural.textures[3], 1.0)
     backend.set_vergence(backend.target_vergence_deg() + 2.0)
-    frame = Eyes(backend, [], controller.observation_size).observe()
+    frame = Viewer(backend, controller.observation_size).observe()
     benchmark(controller.act, frame, False)

@@ -8,7 +8,7 @@ import pytest
 from pydantic import ValidationError
 
 from vbench.api import PAPER_ACTIONS_DEG, ControllerContext, Texture
-from vbench.observation import Eyes
+from vbench.testing import Viewer
 from vbench_classic import (
     Correlation,
     CorrelationParams,
@@ -33,7 +33,7 @@ def context() -> ControllerContext:
 def closed_loop(controller, texture: Texture, depth: float, start: float,  # type: ignore[no-untyped-def]
                 steps: int = 9) -> list[float]:
     backend = PlanarBackend()
-    eyes = Eyes(backend, [], controller.observation_size)
+    eyes = Viewer(backend, controller.observation_size)
     backend.set_stimulus(texture, depth)
     backend.set_vergence(start)
     errors = []
@@ -71,7 +71,7 @@ def test_holds_still_on_a_textureless_stimulus(cls, params) -> None:  # type: ig
 def test_the_quantised_variant_emits_only_the_eleven_actions(natural, cls, params) -> None:  # type: ignore[no-untyped-def]
     controller = cls(params(quantize=True), context())
     backend = PlanarBackend()
-    eyes = Eyes(backend, [], controller.observation_size)
+    eyes = Viewer(backend, controller.observation_size)
     rng = np.random.default_rng(0)
     seen = set()
     for i in range(60):

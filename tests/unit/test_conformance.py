@@ -1,0 +1,55 @@
+"""The conformance kit over every built-in component (one test each), and through its
+pytest plugin."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from vbench.plugins import ComponentSpec, default_registry
+from vbench.testing import check_component
+
+BUILT_IN = [spec for kind in ("backend", "perturbation", "controller", "texture_set",
+                              "executor")
+            for spec in (default_registry().components[kind][name]  # type: ignore[index]
+                         for name in default_registry().names(kind))  # type: ignore[arg-type]
+            if default_registry().plugins[spec.plugin].distribution == "vbench"]
+
+
+@pytest.fixture(scope="module")
+def image_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("images")
+    rng = np.random.default_rng(0)
+    for index in range(2):
+        Image.fromarray((rng.random((200, 260)) * 255).astype(np.uint8)).save(
+            folder / f"{index}.png")
+    return folder
+
+
+def test_every_kind_has_built_ins() -> None:
+    assert {spec.kind for spec in BUILT_IN} == {"backend", "perturbation", "controller",
+                                                "texture_set", "executor"}
+
+
+@pytest.mark.parametrize("spec", BUILT_IN, ids=[f"{s.kind}:{s.name}" for s in BUILT_IN])
+def test_a_built_in_component_conforms(spec: ComponentSpec, image_folder: Path) -> None:
+    params = {"path": str(image_folder)} if spec.name == "folder" else None
+    report = check_component(spec, params=params)
+    assert len(report.passed) >= 5, report
+
+
+def test_the_pytest_plugin_checks_a_plugin_by_name(tmp_path: Path) -> None:
+    result = subprocess.run([sys.executable, "-m", "pytest", "--vbench-plugin", "perturbations",
+                             "-q", "-p", "no:cacheprovider"], cwd=tmp_path, capture_output=True,
+                            text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "5 passed" in result.stdout
+    result = subprocess.run([sys.executable, "-m", "pytest", "--vbench-plugin", "no-such",
+                             "-q", "-p", "no:cacheprovider"], cwd=tmp_path, capture_output=True,
+                            text=True, timeout=300)
+    assert result.returncode != 0 and "no plugin named 'no-such'" in result.stdout + result.stderr
