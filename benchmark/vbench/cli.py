@@ -16,6 +16,7 @@ from vbench import __version__
 from vbench.commands import (
     landscape_command,
     leaderboard_command,
+    new_plugin_command,
     plugins_command,
     results_command,
     run_command,
@@ -35,7 +36,7 @@ def build_cli() -> click.Group:
 
     for command in (run_command.run, validate_command.validate, plugins_command.plugins,
                     results_command.results, leaderboard_command.leaderboard,
-                    landscape_command.landscape):
+                    landscape_command.landscape, new_plugin_command.new_plugin):
         cli.add_command(command)
     add_commands(default_registry(), cli)
     return cli
