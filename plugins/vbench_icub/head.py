@@ -1,0 +1,98 @@
+"""A client of an iCub head's control board (``remote_controlboard``), failing loudly.
+
+Every failure is a :class:`ComponentError` naming the head's port.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from vbench.api import ComponentError
+
+POLL_S = 0.001
+
+
+class Head:
+    """Position control, encoders and limits of the control board at ``remote``."""
+
+    def __init__(self, yarp: Any, remote: str, local: str, carrier: str = "tcp") -> None:
+        self._yarp, self.port = yarp, remote
+        options = yarp.Property()
+        options.put("device", "remote_controlboard")
+        options.put("remote", remote)
+        options.put("local", local)
+        options.put("carrier", carrier)
+        self._driver = yarp.PolyDriver(options)
+        if not self._driver.isValid():
+            raise ComponentError(f"head {remote}: cannot open remote_controlboard (is the "
+                                 f"robot's yarpdev running? `yarp name list` shows its ports)")
+        self._position = self._driver.viewIPositionControl()
+        self._encoders = self._driver.viewIEncodersTimed()
+        self._limits = self._driver.viewIControlLimits()
+        self.axes = int(self._position.getAxes())
+        self._value, self._stamp = yarp.DVector(1), yarp.DVector(1)
+
+    def _joint(self, joint: int) -> None:
+        if not 0 <= joint < self.axes:
+            raise ComponentError(f"head {self.port} has {self.axes} joints, no joint {joint}")
+
+    def limits(self, joint: int) -> tuple[float, float]:
+        """The joint's position limits (deg)."""
+        self._joint(joint)
+        low, high = self._yarp.DVector(1), self._yarp.DVector(1)
+        if not self._limits.getLimits(joint, low, high):
+            raise ComponentError(f"head {self.port}: cannot read the limits of joint {joint}")
+        return float(low[0]), float(high[0])
+
+    def speed_limit(self, joint: int) -> float:
+        """The joint's highest speed (deg/s), or 0 when the board gives none."""
+        low, high = self._yarp.DVector(1), self._yarp.DVector(1)
+        if not self._limits.getVelLimits(joint, low, high):
+            return 0.0
+        return float(high[0])
+
+    def set_speed(self, joint: int, speed_deg_s: float) -> None:
+        if not self._position.setRefSpeed(joint, float(speed_deg_s)):
+            raise ComponentError(f"head {self.port}: refused the speed {speed_deg_s} of "
+                                 f"joint {joint}")
+
+    def move(self, joint: int, target_deg: float) -> None:
+        if not self._position.positionMove(joint, float(target_deg)):
+            raise ComponentError(f"head {self.port}: does not answer a move of joint {joint}")
+
+    def encoder(self, joint: int) -> tuple[float, float]:
+        """The joint's position (deg) and its timestamp (s, the board's clock)."""
+        if not self._encoders.getEncoderTimed(joint, self._value, self._stamp):
+            raise ComponentError(f"head {self.port}: no encoder reading (its state stream "
+                                 f"stopped)")
+        return float(self._value[0]), float(self._stamp[0])
+
+    def wait_motion_done(self, joint: int, timeout_s: float) -> float:
+        """Poll until the joint's motion is done; return when that was seen (YARP clock)."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            if self._position.isMotionDone(joint):
+                return float(self._yarp.now())
+            if time.monotonic() > deadline:
+                self.encoder(joint)  # a head that stopped streaming says so first
+                raise ComponentError(f"head {self.port}: joint {joint} still moving after "
+                                     f"{timeout_s:.2f} s (or the board does not answer)")
+            time.sleep(POLL_S)
+
+    def wait_encoder_after(self, joint: int, after_s: float, timeout_s: float) -> float:
+        """The joint's position from a reading stamped after ``after_s``."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            value, stamp = self.encoder(joint)
+            if stamp > after_s:
+                return value
+            if time.monotonic() > deadline:
+                raise ComponentError(f"head {self.port}: no encoder reading newer than "
+                                     f"{timeout_s:.2f} s ago (its state stream is stale)")
+            time.sleep(POLL_S)
+
+    def close(self) -> None:
+        if self._driver is not None:
+            self._driver.close()
+            self._driver = None

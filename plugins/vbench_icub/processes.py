@@ -1,0 +1,63 @@
+"""Child processes of the simulator: logged to files, stopped with it, never orphaned."""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import signal
+import subprocess
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:  # runs in the child between fork and exec
+    libc = ctypes.CDLL(None)
+    libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+class Child:
+    """A process started by the simulator; its output goes to ``log``."""
+
+    def __init__(self, name: str, argv: Sequence[str], env: Mapping[str, str],
+                 log: Path) -> None:
+        self.name, self.log = name, log
+        with open(log, "w") as out:
+            self.process = subprocess.Popen(list(argv), env=dict(env), stdin=subprocess.DEVNULL,
+                                            stdout=out, stderr=subprocess.STDOUT,
+                                            preexec_fn=_die_with_parent)
+        self.pid = self.process.pid
+        self.reported = False
+
+    def exited(self) -> int | None:
+        return self.process.poll()
+
+    def tail(self, lines: int = 15) -> str:
+        text = self.log.read_text(errors="replace") if self.log.is_file() else ""
+        return "\n".join(text.splitlines()[-lines:])
+
+    def stop(self, timeout_s: float = 5.0) -> None:
+        """SIGTERM, then SIGKILL after ``timeout_s``."""
+        for sig in (signal.SIGTERM, signal.SIGKILL):
+            if self.process.poll() is not None:
+                return
+            with contextlib.suppress(ProcessLookupError):
+                self.process.send_signal(sig)
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self.process.wait(timeout_s)
+
+
+def wait_until(ready: Callable[[], bool], child: Child, what: str, timeout_s: float) -> None:
+    """Poll ``ready`` until true; RuntimeError if ``child`` exits or time runs out."""
+    deadline = time.monotonic() + timeout_s
+    while not ready():
+        code = child.exited()
+        if code is not None:
+            raise RuntimeError(f"{child.name} exited with code {code} before {what}; "
+                               f"the end of {child.log}:\n{child.tail()}")
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"{child.name}: no {what} after {timeout_s:.0f} s; the end of "
+                               f"{child.log}:\n{child.tail()}")
+        time.sleep(0.05)

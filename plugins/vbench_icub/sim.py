@@ -1,0 +1,147 @@
+"""``vbench icub sim``: a simulated iCub on a real YARP network.
+
+It starts (in order) a name server unless one answers, ``yarpdev`` serving the head
+(:file:`config/head.ini`: controlBoard_nws_yarp over the patched fakeMotionControl, 6
+joints with the iCub's names and limits) as ``<robot>/head``, and the camera process
+(:mod:`vbench_icub.cameras`) that renders ``<robot>/cam/left`` and ``/right`` with a
+vbench backend and serves the stimulus port. It prints ``ready`` once every port
+answers, and stops everything on SIGINT or SIGTERM.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+from vbench.api import VbenchError
+from vbench_icub import stimulus, yarp_env
+from vbench_icub.head import Head
+from vbench_icub.processes import Child, wait_until
+
+HEAD_CONFIG = Path(__file__).resolve().parent / "config" / "head.ini"
+JOINTS = 6
+
+
+@dataclass(frozen=True)
+class SimOptions:
+    """What ``vbench icub sim`` runs."""
+
+    robot: str = "/icubSim"
+    backend: str = "planar"
+    backend_params: dict[str, Any] = field(default_factory=dict)
+    fps: float = 50.0
+    speed_deg_s: float = 50.0
+    stimulus_port: str = stimulus.DEFAULT_PORT
+    server_ip: str = "127.0.0.1"
+    server_port: int = 10000
+    startup_timeout_s: float = 60.0
+
+
+class SimError(VbenchError):
+    """The simulated iCub could not start."""
+
+
+def run(options: SimOptions, say: Callable[[str], None]) -> int:
+    """Start the simulated iCub, print ``ready``, wait for a signal; return the exit code."""
+    prefix = yarp_env.require_prefix()
+    env = yarp_env.subprocess_env(prefix=prefix)
+    yarp = yarp_env.import_yarp()
+    yarp.Network.init()
+    logs = Path(tempfile.mkdtemp(prefix="vbench-icub-sim-"))
+    children: list[Child] = []
+    stop = threading.Event()
+
+    def on_signal(signum: int, frame: FrameType | None) -> None:
+        stop.set()
+
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        say(f"logs in {logs}")
+        if not yarp.Network.checkNetwork(1.0):
+            children.append(_start_name_server(yarp, options, prefix, env, logs, say))
+        children.append(_start_head(yarp, options, prefix, env, logs, say))
+        children.append(_start_cameras(yarp, options, env, logs, say))
+        print("ready", flush=True)
+        return _watch(children, stop, say)
+    except RuntimeError as exc:
+        raise SimError(str(exc)) from None
+    finally:
+        for child in reversed(children):
+            child.stop()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        yarp.Network.fini()
+
+
+def _announce(child: Child, what: str, say: Callable[[str], None]) -> None:
+    print(f"started {child.name} pid {child.pid}: {what}", flush=True)
+    say(f"{child.name}: log {child.log}")
+
+
+def _start_name_server(yarp: Any, options: SimOptions, prefix: Path, env: dict[str, str],
+                       logs: Path, say: Callable[[str], None]) -> Child:
+    ip, port = options.server_ip, str(options.server_port)
+    say(f"no YARP name server answers: starting one on {ip}:{port}")
+    subprocess.run([yarp_env.executable("yarp", prefix), "conf", ip, port], env=env,
+                   check=True, stdout=subprocess.DEVNULL)
+    child = Child("yarpserver", [yarp_env.executable("yarpserver", prefix), "--ip", ip,
+                                 "--socket", port], env, logs / "yarpserver.log")
+    _announce(child, f"name server {ip}:{port}", say)
+    wait_until(lambda: bool(yarp.Network.checkNetwork(0.5)), child, "name server",
+               options.startup_timeout_s)
+    return child
+
+
+def _start_head(yarp: Any, options: SimOptions, prefix: Path, env: dict[str, str],
+                logs: Path, say: Callable[[str], None]) -> Child:
+    name = f"{options.robot}/head"
+    if yarp.Network.exists(f"{name}/rpc:i", True):
+        raise RuntimeError(f"a head {name} already runs on this YARP network")
+    child = Child("head", [yarp_env.executable("yarpdev", prefix), "--from", str(HEAD_CONFIG),
+                           "--name", name], env, logs / "head.log")
+    _announce(child, f"yarpdev {name}", say)
+    wait_until(lambda: bool(yarp.Network.exists(f"{name}/rpc:i", True)), child,
+               f"port {name}/rpc:i", options.startup_timeout_s)
+    head = Head(yarp, name, "/vbench/sim/setup/head")
+    try:
+        for joint in range(JOINTS):
+            head.set_speed(joint, options.speed_deg_s)
+    finally:
+        head.close()
+    return child
+
+
+def _start_cameras(yarp: Any, options: SimOptions, env: dict[str, str], logs: Path,
+                   say: Callable[[str], None]) -> Child:
+    argv = [sys.executable, "-m", "vbench_icub.cameras", "--robot", options.robot,
+            "--backend", options.backend, "--backend-params", json.dumps(options.backend_params),
+            "--fps", str(options.fps), "--stimulus-port", options.stimulus_port]
+    child = Child("cameras", argv, env, logs / "cameras.log")
+    ports = [f"{options.robot}/cam/left", f"{options.robot}/cam/right", options.stimulus_port]
+    _announce(child, f"{options.backend} rendering {', '.join(ports)}", say)
+    wait_until(lambda: all(yarp.Network.exists(port, True) for port in ports), child,
+               f"ports {', '.join(ports)}", options.startup_timeout_s)
+    return child
+
+
+def _watch(children: list[Child], stop: threading.Event, say: Callable[[str], None]) -> int:
+    """Wait for a signal; report (once) a child that exits meanwhile. 0 if none did."""
+    failed = False
+    while not stop.wait(0.2):
+        for child in children:
+            code = child.exited()
+            if code is not None and not child.reported:
+                child.reported = failed = True
+                say(f"{child.name} (pid {child.pid}) exited with code {code}; the end of "
+                    f"{child.log}:\n{child.tail()}")
+    say("stopping")
+    return 1 if failed else 0
