@@ -121,8 +121,13 @@ class MujocoBackend(Backend):
             raise ComponentError(f"mujoco: the vergence range {p.vergence_min_deg}.."
                                  f"{p.vergence_max_deg} is outside the eyes' joint limits")
         self._mj = import_mujoco(p)
-        self._context: Any = self._mj.GLContext(p.width, p.height)
-        self._make_current()
+        try:
+            self._context: Any = self._mj.GLContext(p.width, p.height)
+            self._context.make_current()
+        except Exception as error:  # the probe passed, yet this process has no GL
+            raise ComponentError(f"mujoco backend: cannot create an OpenGL context ({error}); "
+                                 f"apt-get install {gl.APT_PACKAGES}") from error
+        _current[0] = self
         self._model: Any = None
         self._data: Any = None
         self._render: Any = None
