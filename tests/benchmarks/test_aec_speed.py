@@ -14,7 +14,7 @@ import pytest
 from threadpoolctl import threadpool_limits
 
 from vbench.api import ControllerContext
-from vbench.observation import Eyes
+from vbench.testing import Viewer
 from vbench_aec import AEC, AECParams
 from vbench_planar import PlanarBackend
 
@@ -31,7 +31,7 @@ def trained(natural):  # type: ignore[no-untyped-def]
     sequence = np.random.SeedSequence(0)
     aec = AEC(AECParams(), ControllerContext(np.random.default_rng(sequence), sequence))
     backend = PlanarBackend()
-    eyes = Eyes(backend, [], aec.observation_size)
+    eyes = Viewer(backend, aec.observation_size)
     rng = np.random.default_rng(1)
     counter = itertools.count()
 

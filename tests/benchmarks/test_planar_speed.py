@@ -11,7 +11,7 @@ import itertools
 import numpy as np
 import pytest
 
-from vbench.observation import Eyes, ScheduledPerturbation
+from vbench.testing import Viewer
 from vbench_perturbations import CameraRotation, GaussianBlur
 from vbench_planar import PlanarBackend
 
@@ -20,7 +20,7 @@ WINDOW = (128, 128)  # the AEC's coarse window, which holds its fine window
 
 def observe_loop(natural, perturbations=()):  # type: ignore[no-untyped-def]
     backend = PlanarBackend()
-    eyes = Eyes(backend, [ScheduledPerturbation("p", p) for p in perturbations], WINDOW)
+    eyes = Viewer(backend, WINDOW, perturbations)
     rng = np.random.default_rng(0)
     stimuli = itertools.cycle([(natural.textures[i % len(natural)], d, v) for i, (d, v) in
                                enumerate(zip(rng.uniform(0.5, 2.0, 64), rng.uniform(1, 16, 64),
@@ -47,7 +47,7 @@ def test_stereo_observation(benchmark, natural) -> None:  # type: ignore[no-unty
 def test_stereo_observation_at_target(benchmark, natural) -> None:  # type: ignore[no-untyped-def]
     """Near the target (the trained regime): the window stays on the plane."""
     backend = PlanarBackend()
-    eyes = Eyes(backend, [], WINDOW)
+    eyes = Viewer(backend, WINDOW)
     backend.set_stimulus(natural.textures[0], 1.2)
     target = backend.target_vergence_deg()
     offsets = itertools.cycle([-0.5, 0.0, 0.5])

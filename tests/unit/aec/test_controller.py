@@ -17,7 +17,7 @@ from vbench.api import (
     ControllerContext,
     StereoFrame,
 )
-from vbench.observation import Eyes
+from vbench.testing import Viewer
 from vbench_aec import AEC, AECParams
 from vbench_planar import PlanarBackend
 
@@ -30,7 +30,7 @@ def context(seed: int, index: int = 0) -> ControllerContext:
 def frames(natural, count: int, seed: int = 0) -> list[tuple[StereoFrame, bool]]:  # type: ignore[no-untyped-def]
     """A fixed list of frames from stimuli at random depths and vergences."""
     backend = PlanarBackend()
-    eyes = Eyes(backend, [], (128, 128))
+    eyes = Viewer(backend, (128, 128))
     rng = np.random.default_rng(seed)
     out = []
     for i in range(count):

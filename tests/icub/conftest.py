@@ -1,0 +1,134 @@
+"""Fixtures of the iCub tests: a private YARP network in a network namespace, the sim.
+
+Needs vbench's YARP build (`vbench icub install-yarp`, which CI runs first) and root
+(for ``unshare -n``). Nothing is skipped: a missing build fails with the command to run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import queue
+import re
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pytest
+from icub_rig import NetNamespace, Processes
+
+from vbench_icub import yarp_env
+
+SERVER_PORT = 10000
+
+
+@dataclass
+class YarpNetwork:
+    """A name server on 127.0.0.1 inside ``netns``; ``env`` is the clients' environment."""
+
+    netns: NetNamespace
+    env: dict[str, str]
+    logs: Path
+
+
+@pytest.fixture(scope="session")
+def yarp_prefix() -> Path:
+    prefix = yarp_env.find_prefix()
+    if prefix is None:
+        pytest.fail(f"vbench's YARP is not built (no finished build in {yarp_env.prefix_path()})"
+                    f": run `vbench icub install-yarp` first", pytrace=False)
+    return prefix
+
+
+@pytest.fixture(scope="session")
+def yarp_network(yarp_prefix: Path, tmp_path_factory: pytest.TempPathFactory
+                 ) -> Iterator[YarpNetwork]:
+    root = tmp_path_factory.mktemp("yarp")
+    env = yarp_env.subprocess_env(prefix=yarp_prefix)
+    env["YARP_CONFIG_HOME"] = str(root / "config")
+    subprocess.run([yarp_env.executable("yarp", yarp_prefix), "conf", "127.0.0.1",
+                    str(SERVER_PORT)], env=env, check=True, capture_output=True)
+    netns = NetNamespace()
+    processes = Processes(netns, env, root / "logs")
+    try:
+        processes.start("yarpserver", [yarp_env.executable("yarpserver", yarp_prefix), "--ip",
+                                       "127.0.0.1", "--socket", str(SERVER_PORT)])
+        network = YarpNetwork(netns, env, root / "logs")
+        deadline = time.monotonic() + 30
+        while subprocess.run(netns.argv([yarp_env.executable("yarp", yarp_prefix), "detect"]),
+                             env=env, capture_output=True).returncode != 0:
+            if time.monotonic() > deadline:
+                pytest.fail(f"yarpserver did not come up:\n{processes.log('yarpserver')}")
+            time.sleep(0.1)
+        yield network
+    finally:
+        processes.close()
+        netns.close()
+
+
+@pytest.fixture
+def in_network(yarp_network: YarpNetwork, monkeypatch: pytest.MonkeyPatch) -> Iterator[Any]:
+    """This test's thread inside the namespace, with the private YARP config; the bindings."""
+    monkeypatch.setenv("YARP_CONFIG_HOME", yarp_network.env["YARP_CONFIG_HOME"])
+    with yarp_network.netns.entered():
+        yarp = yarp_env.import_yarp()
+        yarp.Network.init()
+        try:
+            yield yarp
+        finally:
+            yarp.Network.fini()
+
+
+@dataclass
+class Sim:
+    """A running ``vbench icub sim``: its process, the pids of its parts, what it printed."""
+
+    process: subprocess.Popen[str]
+    pids: dict[str, int] = field(default_factory=dict)
+    output: list[str] = field(default_factory=list)
+
+
+def start_sim(processes: Processes, *args: str, timeout_s: float = 90.0) -> Sim:
+    """Start the sim and wait for its ``ready`` line."""
+    process = processes.start("sim", [sys.executable, "-m", "vbench", "icub", "sim", *args],
+                              stdout_pipe=True)
+    lines: queue.Queue[str | None] = queue.Queue()
+
+    def pump() -> None:
+        assert process.stdout is not None
+        for line in process.stdout:
+            lines.put(line.rstrip("\n"))
+        lines.put(None)
+
+    threading.Thread(target=pump, daemon=True).start()
+    sim = Sim(process)
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            line = lines.get(timeout=max(deadline - time.monotonic(), 0.01))
+        except queue.Empty:
+            line = None
+        if line is None:
+            raise AssertionError(f"the sim printed no 'ready' (exit code {process.poll()}); "
+                                 f"stdout {sim.output}; stderr:\n{processes.log('sim')}")
+        sim.output.append(line)
+        started = re.match(r"started (\S+) pid (\d+):", line)
+        if started:
+            sim.pids[started.group(1)] = int(started.group(2))
+        if line == "ready":
+            return sim
+
+
+@pytest.fixture
+def sim(yarp_network: YarpNetwork, tmp_path: Path) -> Iterator[Sim]:
+    """A fresh simulated iCub (/icubSim) for this test, stopped afterwards."""
+    processes = Processes(yarp_network.netns, yarp_network.env, tmp_path / "sim-logs")
+    try:
+        yield start_sim(processes, "--fps", "100", "--speed", "100")
+    finally:
+        with contextlib.suppress(Exception):
+            processes.close()

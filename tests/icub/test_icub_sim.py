@@ -1,0 +1,54 @@
+"""``vbench icub sim`` on a real YARP network: ports, joints, limits, stimulus port."""
+
+from __future__ import annotations
+
+import os
+import signal
+from typing import Any
+
+from conftest import Sim
+
+from vbench_icub.head import Head
+
+ICUB_AXES = ["neck_pitch", "neck_roll", "neck_yaw", "eyes_tilt", "eyes_vers", "eyes_verg"]
+
+
+def test_the_sim_starts_prints_ready_and_serves_the_head_and_cameras(
+        sim: Sim, in_network: Any) -> None:
+    yarp = in_network
+    assert "ready" in sim.output and {"head", "cameras"} <= set(sim.pids)
+    for port in ("/icubSim/head/rpc:i", "/icubSim/head/state:o", "/icubSim/cam/left",
+                 "/icubSim/cam/right", "/vbench/stimulus:i"):
+        assert yarp.Network.exists(port, True), port
+    head = Head(yarp, "/icubSim/head", "/test/sim/head")
+    try:
+        assert head.axes == 6
+        assert [head._limits.getAxisName(j) for j in range(6)] == ICUB_AXES
+        assert head.limits(5) == (0.0, 90.0) and head.limits(4) == (-50.0, 52.0)
+        assert head.speed_limit(5) > 0
+    finally:
+        head.close()
+    client = yarp.RpcClient()
+    client.open("/test/sim/stimulus:o")
+    try:
+        assert yarp.Network.connect("/test/sim/stimulus:o", "/vbench/stimulus:i")
+        request, reply = yarp.Bottle(), yarp.Bottle()
+        request.addString("status")
+        assert client.write(request, reply) and reply.toString() == "none"
+        request.clear()
+        request.addString("dance")
+        assert client.write(request, reply) and reply.get(0).asString() == "fail"
+    finally:
+        client.close()
+
+
+def test_the_sim_stops_its_parts_on_sigterm(sim: Sim) -> None:
+    sim.process.send_signal(signal.SIGTERM)
+    assert sim.process.wait(15) == 0
+    for name, pid in sim.pids.items():
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            continue
+        with open(f"/proc/{pid}/stat") as stat:  # a zombie is gone too
+            assert stat.read().split()[2] == "Z", f"{name} (pid {pid}) outlived the sim"
