@@ -17,11 +17,20 @@ a window costs its own pixels only.
 
 Lighting is a pure ambient headlight (ambient 1, no diffuse, no specular), so a pixel
 shows the texture's gray level (8 bits: the texture is uploaded as RGB bytes and the
-image read back as bytes). Texture sampling differs from planar's: GL mip-maps the
-texture (a box-filtered chain) and picks the level per pixel from the screen-space
-derivatives, where planar samples one Gaussian pyramid level chosen from the depth for
-both eyes; the two agree on where things are (the central disparity to ~0.1 px, see
-tests/unit/backends), not bit for bit.
+image read back as bytes). Texture sampling differs from planar's: MuJoCo's GL
+mip-maps the texture (the driver's box-filtered chain) and picks and blends levels per
+pixel from the screen-space derivatives, where planar (``sampling = "mipmap"``)
+samples bilinearly one Gaussian pyramid level chosen from the depth, the same for both
+eyes. So beyond ~0.7 m the images are a little sharper than planar's (std ~3-4 %
+higher) and the level can differ by a hair between the eyes. They agree on where
+things are: over the 24 natural textures at 0.5 / 1 / 2 m and alpha*, alpha* +- 1 deg
+the central 128 px windows match planar's within 0.25 px (texture position, median
+0.01-0.03 px) and 0.13 px (disparity); they match planar's ``trilinear`` sampling
+closer still (tests/unit/backends).
+
+Threads: Mesa's llvmpipe rasterizes with ``LP_NUM_THREADS`` threads, set to 1 here
+(``render_threads``) unless the environment says otherwise: vbench runs one job per
+core, and a 128 px window is too small to gain from more (measured: the same speed).
 """
 
 from __future__ import annotations

@@ -18,7 +18,11 @@ Texture sampling is nearest-texel, with no mip-mapping: to keep it from aliasing
 ~1 m, ``sampling = "mipmap"`` (the default) shows the level of a box-filtered mip chain
 that planar's rule picks for the depth (log2 of the texels per pixel at the fixation
 point, rounded: the same level for both eyes, so it creates no disparity). Each
-(texture, level) is loaded once, then swapped with ``changeVisualShape``.
+(texture, level) is loaded once (handed over as an uncompressed BMP: ~4 ms), then
+swapped with ``changeVisualShape``. Nearest-texel sampling costs accuracy: over the 24
+natural textures at 0.5 / 1 / 2 m and alpha*, alpha* +- 1 deg the central 128 px windows
+match planar's within ~0.55 px (texture position) and ~0.45 px (disparity); medians
+0.03-0.07 and 0.01-0.17 px (tests/unit/backends).
 """
 
 from __future__ import annotations
