@@ -22,7 +22,7 @@ import statistics
 from pathlib import Path
 
 import pytest
-from conftest import SCENARIOS
+from conftest import REPO, SCENARIOS
 
 from vbench.cli import main
 from vbench.results import ResultStore
@@ -57,6 +57,17 @@ def control(control_folder: Path) -> list[dict[str, float]]:
     (runs,) = run("control", control_folder).values()
     assert len(runs) == 5
     return runs
+
+
+def test_control_reruns_to_its_published_table(control: list[dict[str, float]],
+                                               control_folder: Path) -> None:
+    """The published leaderboard CSV of the control regenerates byte for byte from a rerun
+    (every seed's metrics identical, the learned-bases columns included)."""
+    out = control_folder / "published"
+    assert main(["leaderboard", "--db", str(control_folder / "paper.db"), "--scenario",
+                 "control", "--out", str(out), "--no-figures"]) == 0
+    assert (out / "control.csv").read_text() == (REPO / "leaderboard" / "control.csv"
+                                                 ).read_text()
 
 
 def test_control_test_median_matches_the_paper(control: list[dict[str, float]]) -> None:
