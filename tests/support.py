@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import os
+import signal
 import textwrap
+import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from vbench import hookimpl
-from vbench.api import ControllerRegistrar, NoParams
+from vbench.api import ControllerRegistrar, JobOutcome, JobReporter, NoParams
 
 
 def normalised(patch: np.ndarray) -> np.ndarray:
@@ -78,3 +82,33 @@ def controller_plugin(plugin: str, **factories: Callable[..., Any]) -> object:
                 register(name, factory, params=NoParams)
 
     return Plugin()
+
+
+@dataclass(frozen=True)
+class ScriptedJob:
+    """A job for executor tests: sleeps, then returns its value doubled, unless it is told
+    to kill its own process at some point (``die``: "start", "after-progress", "kill")."""
+
+    key: str
+    value: int
+    sleep_s: float = 0.0
+    die: str | None = None
+    attempts: str = ""  # a folder where each attempt leaves a file
+
+
+def run_scripted_job(job: ScriptedJob, reporter: JobReporter) -> JobOutcome:
+    """Module level, so spawned workers can unpickle it."""
+    if job.attempts:
+        folder = Path(job.attempts)
+        index = len(list(folder.glob(f"{job.key}.*")))
+        (folder / f"{job.key}.{index}").touch()
+    if job.die == "start":
+        os._exit(7)
+    reporter("scripted", 0, 1)
+    if job.die == "after-progress":
+        os._exit(9)
+    time.sleep(job.sleep_s)
+    if job.die == "kill":
+        os.kill(os.getpid(), signal.SIGKILL)
+    reporter("scripted", 1, 1)
+    return JobOutcome(job.key, result=2 * job.value)

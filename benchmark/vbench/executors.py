@@ -1,20 +1,23 @@
-"""The built-in executors: in-process (serial) and a local process pool.
+"""The built-in executors: in-process (serial) and a local pool of worker processes.
 
-Registered through the same hook a third-party executor (e.g. Ray) uses. Workers of
-the pool are spawned fresh, run one BLAS thread each, ignore Ctrl-C (the parent
-handles it) and report progress through a queue.
+Registered through the entry point ``executors`` like any plugin. The pool's workers are
+spawned fresh, run one BLAS thread each and one job at a time, ignore Ctrl-C (the parent
+handles it), and send progress and outcomes through a pipe of their own (no lock shared
+between workers, so a worker killed mid-message harms no other). Each worker is the parent's own
+process object with the job it was given, so a worker that dies outright (a segfault, an
+OOM kill) names its job: that job alone is retried once in a fresh worker, then failed
+with the worker's exit status; every other job carries on.
 """
 
 from __future__ import annotations
 
-import concurrent.futures as futures
 import multiprocessing
 import os
-import queue
+import pickle
 import signal
-import threading
-from collections.abc import Callable, Sequence
-from multiprocessing.managers import SyncManager
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from vbench.api import (
@@ -31,6 +34,8 @@ from vbench.hookspecs import hookimpl
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                     "NUMBA_NUM_THREADS")
+#: How many times a job whose worker died is run again before it is failed.
+RETRIES_AFTER_DEATH = 1
 
 
 class SerialExecutor(Executor):
@@ -42,7 +47,7 @@ class SerialExecutor(Executor):
                  context: ExecutorContext | None = None) -> None:
         self.context = context or ExecutorContext()
 
-    def run(self, jobs: Sequence[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
+    def run(self, jobs: Iterable[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
             on_outcome: Callable[[JobOutcome], None], on_progress: ProgressSink) -> None:
         for job in jobs:
             def reporter(phase: str, done: int, total: int, key: str = job.key) -> None:
@@ -50,146 +55,182 @@ class SerialExecutor(Executor):
             on_outcome(run_job(job, reporter))
 
 
-class _QueueReporter:
-    """A picklable progress reporter that sends (key, phase, done, total) to the parent.
+# --- the worker side ---------------------------------------------------------------------------
 
-    A worker whose parent has died (killed outright) stops at its next report instead
-    of running on as an orphan.
-    """
+class _PipeReporter:
+    """Sends ("progress", phase, done, total) to the parent; a worker whose parent has died
+    (killed outright) stops at its next report instead of running on as an orphan."""
 
-    def __init__(self, channel: Any, key: str) -> None:
-        self.channel, self.key = channel, key
+    def __init__(self, connection: Connection, parent: int) -> None:
+        self.connection, self.parent = connection, parent
 
     def __call__(self, phase: str, done: int, total: int) -> None:
-        if os.getppid() != _parent.get("pid", os.getppid()):
+        if os.getppid() != self.parent:
             os._exit(1)
-        self.channel.put((self.key, phase, done, total))
+        self.connection.send(("progress", phase, done, total))
 
 
-_parent: dict[str, int] = {}
-
-
-def _worker_init() -> None:
+def _worker_main(connection: Connection, parent: int) -> None:
+    """Run the jobs the parent sends, one at a time, until it sends None or goes away."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _parent["pid"] = os.getppid()
+    while True:
+        try:
+            task = connection.recv()
+        except (EOFError, OSError):
+            return
+        if task is None:
+            return
+        run_job, job = task
+        try:
+            outcome = run_job(job, _PipeReporter(connection, parent))
+            connection.send(("outcome", outcome))
+        except (BrokenPipeError, OSError):
+            return
 
 
-def _run_in_worker(run_job: Callable[..., Any], job: Any, channel: Any) -> Any:
-    return run_job(job, _QueueReporter(channel, job.key))
+# --- the parent side ----------------------------------------------------------------------------
+
+@dataclass
+class _Worker:
+    process: Any
+    connection: Connection
+    job: Any = None
+
+
+def _exit_status(code: int | None) -> str:
+    if code is None:
+        return "an unknown status"
+    if code < 0:
+        try:
+            return f"signal {signal.Signals(-code).name}"
+        except ValueError:
+            return f"signal {-code}"
+    return f"exit code {code}"
 
 
 class ProcessPoolExecutor(Executor):
-    """Runs jobs in ``workers`` spawned processes; a dead worker fails only its jobs."""
+    """Runs jobs in ``workers`` spawned processes; a dead worker fails only its own job."""
 
     def __init__(self, params: NoParams | None = None,
                  context: ExecutorContext | None = None) -> None:
         self.context = context or ExecutorContext(workers=os.cpu_count() or 1)
-        self._crashes: dict[str, int] = {}
 
-    def run(self, jobs: Sequence[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
+    def run(self, jobs: Iterable[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
             on_outcome: Callable[[JobOutcome], None], on_progress: ProgressSink) -> None:
-        pending = list(jobs)
-        context = multiprocessing.get_context("spawn")
+        pool = _Pool(max(1, self.context.workers), run_job, on_outcome, on_progress)
         saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
-        os.environ.update({name: "1" for name in THREAD_VARIABLES})
-        manager = SyncManager(ctx=context)
-        manager.start(initializer=_worker_init)
+        os.environ.update({name: "1" for name in THREAD_VARIABLES})  # the workers inherit it
         try:
-            channel = manager.Queue()
-            stop = threading.Event()
-            pump = threading.Thread(target=_pump, args=(channel, on_progress, stop), daemon=True)
-            pump.start()
-            try:
-                while pending:
-                    pending = self._run_batch(pending, run_job, on_outcome, channel, context)
-            finally:
-                stop.set()
-                pump.join(timeout=2.0)
+            pool.run(iter(jobs))
         finally:
-            manager.shutdown()
+            pool.close()
             for name, value in saved.items():
                 if value is None:
                     os.environ.pop(name, None)
                 else:
                     os.environ[name] = value
 
-    def _run_batch(self, jobs: list[Any], run_job: Callable[..., Any],
-                   on_outcome: Callable[[JobOutcome], None], channel: Any,
-                   context: Any) -> list[Any]:
-        """Run until done or a worker dies; return the jobs to run again in a new pool.
 
-        At most ``workers`` jobs are in flight, so when a worker dies the jobs in
-        flight are the suspects: each is retried once, then failed.
-        """
-        workers = max(1, self.context.workers)
-        pool = futures.ProcessPoolExecutor(max_workers=workers, mp_context=context,
-                                           initializer=_worker_init)
-        queued = list(jobs)
-        in_flight: dict[futures.Future[Any], Any] = {}
+class _Pool:
+    """The parent's bookkeeping: which worker runs which job, and what to do when one ends."""
+
+    def __init__(self, size: int, run_job: Callable[..., JobOutcome],
+                 on_outcome: Callable[[JobOutcome], None], on_progress: ProgressSink) -> None:
+        self.size, self.run_job = size, run_job
+        self.on_outcome, self.on_progress = on_outcome, on_progress
+        self.context = multiprocessing.get_context("spawn")
+        self.workers: list[_Worker] = []
+        self.retry: list[Any] = []
+        self.deaths: dict[str, int] = {}
+
+    def run(self, jobs: Iterator[Any]) -> None:
+        exhausted = False
+        while True:
+            while len(self.busy()) < self.size and (self.retry or not exhausted):
+                job = self.retry.pop(0) if self.retry else next(jobs, None)
+                if job is None:
+                    exhausted = True
+                    break
+                self.start(job)
+            if not self.busy():
+                return
+            self.wait_once()
+
+    def busy(self) -> list[_Worker]:
+        return [worker for worker in self.workers if worker.job is not None]
+
+    def start(self, job: Any) -> None:
+        idle = next((w for w in self.workers if w.job is None and w.process.is_alive()), None)
+        if idle is None:
+            parent_end, child_end = self.context.Pipe()
+            process = self.context.Process(target=_worker_main, args=(child_end, os.getpid()),
+                                           daemon=True)
+            process.start()
+            child_end.close()
+            idle = _Worker(process, parent_end)
+            self.workers.append(idle)
+        idle.job = job
         try:
-            while queued or in_flight:
-                while queued and len(in_flight) < workers:
-                    job = queued.pop(0)
-                    in_flight[pool.submit(_run_in_worker, run_job, job, channel)] = job
-                done, _ = futures.wait(in_flight, return_when=futures.FIRST_COMPLETED)
-                broken = False
-                for future in done:
-                    try:
-                        outcome = future.result()
-                    except futures.process.BrokenProcessPool:
-                        broken = True
-                        continue
-                    in_flight.pop(future)
-                    on_outcome(outcome)
-                if broken:
-                    return self._after_crash(pool, in_flight, queued, on_outcome)
-        except BaseException:
-            _deliver_finished(in_flight, on_outcome)
-            _terminate(pool)
-            raise
-        pool.shutdown(wait=True)
-        return []
+            idle.connection.send((self.run_job, job))
+        except (BrokenPipeError, OSError):  # it died between two jobs: its job is this one
+            self.died(idle)
 
-    def _after_crash(self, pool: futures.ProcessPoolExecutor,
-                     in_flight: dict[futures.Future[Any], Any], queued: list[Any],
-                     on_outcome: Callable[[JobOutcome], None]) -> list[Any]:
-        _terminate(pool)
-        retry = []
-        for job in in_flight.values():
-            self._crashes[job.key] = self._crashes.get(job.key, 0) + 1
-            if self._crashes[job.key] > 1:
-                on_outcome(JobOutcome(job.key, error="a worker process died while running "
-                                      "this job, twice (a crash in native code?)"))
-            else:
-                retry.append(job)
-        return retry + queued
+    def wait_once(self) -> None:
+        busy = self.busy()
+        ready = wait([w.connection for w in busy] + [w.process.sentinel for w in busy],
+                     timeout=1.0)
+        for worker in busy:
+            if worker.connection in ready:
+                self.receive(worker)
+            elif worker.process.sentinel in ready:
+                self.died(worker)
 
-
-def _deliver_finished(in_flight: dict[futures.Future[Any], Any],
-                      on_outcome: Callable[[JobOutcome], None]) -> None:
-    """Hand back the jobs that finished just before an interruption, so none is lost."""
-    for future in list(in_flight):
-        if future.done() and not future.cancelled() and future.exception() is None:
-            in_flight.pop(future)
-            on_outcome(future.result())
-
-
-def _terminate(pool: futures.ProcessPoolExecutor) -> None:
-    processes = getattr(pool, "_processes", None) or {}
-    pool.shutdown(wait=False, cancel_futures=True)
-    for process in list(processes.values()):
-        process.terminate()
-
-
-def _pump(channel: Any, on_progress: ProgressSink, stop: threading.Event) -> None:
-    while not stop.is_set():
+    def receive(self, worker: _Worker) -> None:
+        """Read what a worker sent: progress, or its job's outcome (which frees it)."""
         try:
-            message = channel.get(timeout=0.1)
-        except queue.Empty:
-            continue
-        except (EOFError, OSError):
+            message = worker.connection.recv()
+        except (EOFError, OSError, pickle.UnpicklingError):  # it died mid-message
+            self.died(worker)
             return
-        on_progress(*message)
+        if message[0] == "progress":
+            self.on_progress(worker.job.key, *message[1:])
+            return
+        worker.job = None
+        self.on_outcome(message[1])
+
+    def died(self, worker: _Worker) -> None:
+        """A worker ended with a job: retry that job once, then fail it; replace the worker."""
+        job, worker.job = worker.job, None
+        worker.process.join(timeout=5)
+        status = _exit_status(worker.process.exitcode)
+        worker.connection.close()
+        self.workers.remove(worker)
+        self.deaths[job.key] = self.deaths.get(job.key, 0) + 1
+        if self.deaths[job.key] > RETRIES_AFTER_DEATH:
+            self.on_outcome(JobOutcome(job.key, error=(
+                f"WorkerDied: the worker process running this job died ({status}), "
+                f"{self.deaths[job.key]} times: a crash in native code, or out of memory?")))
+        else:
+            self.retry.append(job)
+
+    def close(self) -> None:
+        """Stop every worker (those running a job are terminated: an interrupt)."""
+        for worker in self.workers:
+            if worker.job is None and worker.process.is_alive():
+                try:
+                    worker.connection.send(None)
+                except (BrokenPipeError, OSError):
+                    pass
+        for worker in self.workers:
+            if worker.job is not None:
+                worker.process.terminate()
+        for worker in self.workers:
+            worker.process.join(timeout=5)
+            if worker.process.is_alive():
+                worker.process.kill()
+                worker.process.join(timeout=5)
+            worker.connection.close()
+        self.workers.clear()
 
 
 @hookimpl

@@ -80,7 +80,8 @@ def test_a_worker_killed_by_a_plugin_fails_only_its_job(plugin_env: dict[str, st
                     "--jobs", "2", "--set", "controllers.steady.params.die_at=50",
                     "--set", "scenario.seeds=1")
     assert result.returncode == 1
-    assert "worker process died while running this job, twice" in result.stderr
+    assert "the worker process running this job died (exit code 3), 2 times" in result.stderr
+    assert "Traceback" not in result.stderr
     db = tmp_path / "r.db"
     result = vbench(plugin_env, "run", str(path), "--db", str(db), "--jobs", "2")
     assert result.returncode == 0, result.stderr
@@ -92,3 +93,24 @@ def test_without_the_plugin_the_scenario_is_rejected(tmp_path: Path) -> None:
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2
     assert "controllers.0.name: unknown controller 'steady'" in result.stderr
+
+
+@pytest.mark.slow
+def test_a_job_beside_one_that_kills_its_worker_is_not_blamed(plugin_env: dict[str, str],
+                                                               tmp_path: Path) -> None:
+    """The random policy's jobs run in the pool beside a controller that kills its worker
+    (twice: it is retried once): they all finish; only the killer's job fails."""
+    text = SCENARIO.format(seeds=3, extra=", die_at = 120") + '\n[[controllers]]\nname = "random"\n'
+    path = write_scenario(tmp_path, text.replace("iterations = 400", "iterations = 4000"))
+    db = tmp_path / "r.db"
+    result = vbench(plugin_env, "run", str(path), "--db", str(db), "--jobs", "2",
+                    "--no-progress")
+    assert result.returncode == 1 and "Traceback" not in result.stderr, result.stderr
+    from vbench.results import ResultStore
+
+    with ResultStore(db) as store:
+        assert {(r.controller, r.status) for r in store.runs()} == {
+            ("steady", "failed"), ("random", "finished")}
+        assert len(store.runs(status="finished")) == 3
+        assert all("died (exit code 3), 2 times" in (r.error or "")
+                   for r in store.runs(status="failed"))

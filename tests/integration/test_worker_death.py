@@ -1,0 +1,53 @@
+"""A worker that dies outright (os._exit, SIGKILL) fails only its own job, after one retry;
+every other job in flight beside it finishes, and the run never raises."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from support import ScriptedJob, run_scripted_job
+
+from vbench.api import ExecutorContext, JobOutcome
+from vbench.executors import ProcessPoolExecutor
+
+DEATHS = ("start", "after-progress", "kill")
+
+
+def script(seed: int, folder: Path) -> list[ScriptedJob]:
+    """24 jobs, a third of them killing their worker at a random point, in random order."""
+    rng = np.random.default_rng(seed)
+    jobs = []
+    for index in range(24):
+        die = str(rng.choice(DEATHS)) if rng.random() < 0.33 else None
+        jobs.append(ScriptedJob(f"job{index}", index, float(rng.uniform(0.0, 0.15)), die,
+                                str(folder)))
+    return jobs
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(4))
+def test_deaths_at_any_point_fail_only_their_jobs(seed: int, tmp_path: Path) -> None:
+    jobs = script(seed, tmp_path)
+    outcomes: list[JobOutcome] = []
+    progress: list[tuple[str, str, int, int]] = []
+    ProcessPoolExecutor(context=ExecutorContext(workers=2)).run(
+        jobs, run_scripted_job, outcomes.append, lambda *m: progress.append(m))
+    by_key = {}
+    for outcome in outcomes:
+        assert outcome.key not in by_key, f"{outcome.key} handed back twice"
+        by_key[outcome.key] = outcome
+    assert sorted(by_key) == sorted(job.key for job in jobs)
+    for job in jobs:
+        outcome = by_key[job.key]
+        attempts = len(list(tmp_path.glob(f"{job.key}.*")))
+        if job.die is None:
+            assert outcome.error is None and outcome.result == 2 * job.value, job
+            assert attempts == 1, f"innocent {job.key} was run {attempts} times"
+        else:
+            assert outcome.result is None and attempts == 2, job
+            status = {"start": "exit code 7", "after-progress": "exit code 9",
+                      "kill": "signal SIGKILL"}[job.die]
+            assert outcome.error is not None and f"died ({status}), 2 times" in outcome.error
+    assert {key for key, *_ in progress} <= {job.key for job in jobs}
