@@ -11,6 +11,7 @@ with the worker's exit status; every other job carries on.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import pickle
@@ -217,10 +218,8 @@ class _Pool:
         """Stop every worker (those running a job are terminated: an interrupt)."""
         for worker in self.workers:
             if worker.job is None and worker.process.is_alive():
-                try:
+                with contextlib.suppress(BrokenPipeError, OSError):
                     worker.connection.send(None)
-                except (BrokenPipeError, OSError):
-                    pass
         for worker in self.workers:
             if worker.job is not None:
                 worker.process.terminate()
