@@ -131,7 +131,7 @@ class MujocoBackend(Backend):
                                  f"{p.vergence_max_deg} is outside the eyes' joint limits")
         self._mj = import_mujoco(p)
         try:
-            self._context: Any = self._mj.GLContext(p.width, p.height)
+            self._context: Any = self._mj.GLContext(2 * p.width, p.height)
             self._context.make_current()
         except Exception as error:  # the probe passed, yet this process has no GL
             raise ComponentError(f"mujoco backend: cannot create an OpenGL context ({error}); "
@@ -147,6 +147,9 @@ class MujocoBackend(Backend):
         self._vergence = 0.5 * (self.vergence_limits[0] + self.vergence_limits[1])
         self._posed = False
         self._buffers: dict[tuple[int, int], np.ndarray] = {}
+        self._version = 0  # counts the changes of pose or stimulus
+        self._pair_box: Box | None = None  # the box of the last right-eye request
+        self._paired: tuple[Box, int, np.ndarray] | None = None  # a right image rendered early
         self._closed = False
 
     @classmethod
@@ -171,6 +174,7 @@ class MujocoBackend(Backend):
         spec.stat.center = [0.0, 0.0, 0.0]
         spec.visual.map.znear = NEAR_M
         spec.visual.map.zfar = FAR_M
+        spec.visual.global_.offwidth = 2 * p.width  # room for both eyes side by side
         spec.visual.quality.offsamples = 0  # no multisampling: edges only, and slower
         spec.visual.headlight.ambient = [1.0, 1.0, 1.0]
         spec.visual.headlight.diffuse = [0.0, 0.0, 0.0]
@@ -219,6 +223,7 @@ class MujocoBackend(Backend):
         self._texture_size = size
         self._shown = None
         self._posed = False
+        self._version += 1
 
     # --- state ---------------------------------------------------------------------
 
@@ -239,6 +244,7 @@ class MujocoBackend(Backend):
             self._upload(pixels)
             self._shown = pixels
         self._posed = False
+        self._version += 1
 
     def _upload(self, pixels: np.ndarray) -> None:
         model = self._model
@@ -253,6 +259,7 @@ class MujocoBackend(Backend):
         lo, hi = self.vergence_limits
         self._vergence = float(min(max(vergence_deg, lo), hi))
         self._posed = False
+        self._version += 1
         return self._vergence
 
     @property
@@ -295,33 +302,62 @@ class MujocoBackend(Backend):
         return out
 
     def _render_inside(self, eye: Eye, box: Box) -> np.ndarray:
-        mj, scene = self._mj, self._scene
+        """One eye's box inside the sensor. A left box like the last right one renders
+        both eyes in one pass (side by side: one GL round trip instead of two) and keeps
+        the right image for the right eye's request that follows, at the same pose."""
+        if eye == "right":
+            paired, self._paired = self._paired, None
+            self._pair_box = box
+            if paired is not None and paired[0] == box and paired[1] == self._version:
+                return paired[2]
+            return self._draw(box, ("right",))[0]
+        if box == self._pair_box:
+            left, right = self._draw(box, ("left", "right"))
+            self._paired = (box, self._version, right)
+            return left
+        return self._draw(box, ("left",))[0]
+
+    def _draw(self, box: Box, eyes: tuple[Eye, ...]) -> list[np.ndarray]:
+        """Render ``box`` of each of ``eyes`` (one or two, side by side) in one pass."""
+        mj, scene, data = self._mj, self._scene, self._data
         self._make_current()
         if not self._posed:
             self._pose()
-        self._camera.fixedcamid = self._camera_ids[eye]
-        mj.mjv_updateScene(self._model, self._data, self._option, self._perturb, self._camera,
+        self._camera.fixedcamid = self._camera_ids[eyes[0]]
+        mj.mjv_updateScene(self._model, data, self._option, self._perturb, self._camera,
                            mj.mjtCatBit.mjCAT_ALL, scene)
+        scene.stereo = (mj.mjtStereo.mjSTEREO_SIDEBYSIDE if len(eyes) == 2
+                        else mj.mjtStereo.mjSTEREO_NONE)
         # the frustum through the box's outer pixel edges, at the near plane
         f, cx, cy = self.camera.focal_px, self.camera.cx, self.camera.cy
         left, right = (box.x0 - 0.5 - cx) / f, (box.x1 - 0.5 - cx) / f
         top, bottom = (cy - box.y0 + 0.5) / f, (cy - box.y1 + 0.5) / f
-        for gl_camera in scene.camera:
+        for index, gl_camera in enumerate(scene.camera):
+            # the eye camera's own pose (MuJoCo would offset stereo cameras by an ipd)
+            camera_id = self._camera_ids[eyes[min(index, len(eyes) - 1)]]
+            frame = data.cam_xmat[camera_id]
+            gl_camera.pos = data.cam_xpos[camera_id]
+            gl_camera.forward = (-frame[2], -frame[5], -frame[8])
+            gl_camera.up = (frame[1], frame[4], frame[7])
             near = gl_camera.frustum_near
             gl_camera.frustum_center = near * (left + right) / 2.0
             gl_camera.frustum_width = near * (right - left) / 2.0
             gl_camera.frustum_top = near * top
             gl_camera.frustum_bottom = near * bottom
-        rect = mj.MjrRect(0, 0, box.width, box.height)
+        width = box.width * len(eyes)
+        rect = mj.MjrRect(0, 0, width, box.height)
         mj.mjr_render(rect, scene, self._render)
-        rgb = self._buffers.get(box.shape)
+        rgb = self._buffers.get((box.height, width))
         if rgb is None:
-            rgb = self._buffers[box.shape] = np.empty((box.height, box.width, 3), np.uint8)
+            rgb = self._buffers[(box.height, width)] = np.empty((box.height, width, 3), np.uint8)
         mj.mjr_readPixels(rgb, None, rect, self._render)
         # GL's rows run bottom-up; the texture is gray, so one channel holds the image
         gray: np.ndarray = rgb[::-1, :, 0].astype(np.float32)
         gray *= np.float32(1.0 / 255.0)
-        return gray
+        if len(eyes) == 1:
+            return [gray]
+        return [np.ascontiguousarray(gray[:, k * box.width:(k + 1) * box.width])
+                for k in range(len(eyes))]
 
     # --- lifetime ------------------------------------------------------------------
 

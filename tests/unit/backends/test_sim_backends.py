@@ -206,3 +206,31 @@ def test_textures_are_told_apart_by_their_pixels_not_their_names(simulator: Back
         simulator.set_vergence(simulator.target_vergence_deg())
         images.append(simulator.render("left", box))
     assert np.abs(images[0] - images[1]).mean() > 0.01
+
+
+def test_both_eyes_in_one_pass_match_one_eye_at_a_time(registry: Registry,
+                                                        natural: TextureSet) -> None:
+    """mujoco renders a left box like the last right one together with the right eye (side
+    by side); the images are those of separate renders, and a move in between is seen."""
+    backend = build(registry, "mujoco")
+    single = build(registry, "mujoco")
+    try:
+        box = backend.camera.central_box(128, 128)
+        for vergence in (3.0, 3.5, 3.5, 9.0):
+            for each in (backend, single):
+                each.set_stimulus(natural.textures[9], 0.8)
+                each.set_vergence(vergence)
+            single._pair_box = None  # type: ignore[attr-defined]  # never paired
+            for eye in ("left", "right"):
+                paired, alone = backend.render(eye, box), single.render(eye, box)
+                assert paired.flags.c_contiguous
+                assert np.abs(paired - alone).max() <= GL_ROUNDING + 1e-6, (vergence, eye)
+            assert backend._pair_box == box  # type: ignore[attr-defined]
+        backend.render("left", box)
+        backend.set_vergence(12.0)  # the right image rendered with the left one is stale
+        single.set_vergence(12.0)
+        assert np.abs(backend.render("right", box) - single.render("right", box)).max() <= (
+            GL_ROUNDING + 1e-6)
+    finally:
+        backend.close()
+        single.close()
