@@ -16,8 +16,9 @@ POLL_S = 0.001
 class Head:
     """Position control, encoders and limits of the control board at ``remote``."""
 
-    def __init__(self, yarp: Any, remote: str, local: str, carrier: str = "tcp") -> None:
-        self._yarp, self.port = yarp, remote
+    def __init__(self, yarp: Any, remote: str, local: str, carrier: str = "tcp",
+                 timeout_s: float = 2.0) -> None:
+        self._yarp, self.port, self.timeout_s = yarp, remote, timeout_s
         options = yarp.Property()
         options.put("device", "remote_controlboard")
         options.put("remote", remote)
@@ -30,12 +31,17 @@ class Head:
         self._position = self._driver.viewIPositionControl()
         self._encoders = self._driver.viewIEncodersTimed()
         self._limits = self._driver.viewIControlLimits()
+        self._axis_info = self._driver.viewIAxisInfo()
         self.axes = int(self._position.getAxes())
         self._value, self._stamp = yarp.DVector(1), yarp.DVector(1)
 
     def _joint(self, joint: int) -> None:
         if not 0 <= joint < self.axes:
             raise ComponentError(f"head {self.port} has {self.axes} joints, no joint {joint}")
+
+    def axis_name(self, joint: int) -> str:
+        self._joint(joint)
+        return str(self._axis_info.getAxisName(joint))
 
     def limits(self, joint: int) -> tuple[float, float]:
         """The joint's position limits (deg)."""
@@ -62,10 +68,16 @@ class Head:
             raise ComponentError(f"head {self.port}: does not answer a move of joint {joint}")
 
     def encoder(self, joint: int) -> tuple[float, float]:
-        """The joint's position (deg) and its timestamp (s, the board's clock)."""
-        if not self._encoders.getEncoderTimed(joint, self._value, self._stamp):
-            raise ComponentError(f"head {self.port}: no encoder reading (its state stream "
-                                 f"stopped)")
+        """The joint's position (deg) and its timestamp (s, the board's clock).
+
+        Waits up to ``timeout_s`` for a reading (the state stream starts after opening).
+        """
+        deadline = time.monotonic() + self.timeout_s
+        while not self._encoders.getEncoderTimed(joint, self._value, self._stamp):
+            if time.monotonic() > deadline:
+                raise ComponentError(f"head {self.port}: no encoder reading for "
+                                     f"{self.timeout_s:.2f} s (its state stream stopped)")
+            time.sleep(POLL_S)
         return float(self._value[0]), float(self._stamp[0])
 
     def wait_motion_done(self, joint: int, timeout_s: float) -> float:

@@ -23,7 +23,7 @@ def test_the_sim_starts_prints_ready_and_serves_the_head_and_cameras(
     head = Head(yarp, "/icubSim/head", "/test/sim/head")
     try:
         assert head.axes == 6
-        assert [head._limits.getAxisName(j) for j in range(6)] == ICUB_AXES
+        assert [head.axis_name(j) for j in range(6)] == ICUB_AXES
         assert head.limits(5) == (0.0, 90.0) and head.limits(4) == (-50.0, 52.0)
         assert head.speed_limit(5) > 0
     finally:

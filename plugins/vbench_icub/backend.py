@@ -1,0 +1,230 @@
+"""The ``icub`` backend: vergence control of an iCub (real or simulated) over YARP.
+
+Each :meth:`IcubBackend.set_vergence` commands the vergence joint, waits until the
+motion is done (or a settle time), then takes the first stereo pair whose timestamps
+are both after that moment and close to each other; the vergence it reports is the
+encoder's. Safety: commands stay within the robot's limits and vbench's range, one
+step and the speed are capped, and a watchdog stops the run (ComponentError naming the
+port; no further motion) when the head or a camera falls silent.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import time
+from typing import Any
+
+import numpy as np
+
+from vbench.api import Backend, BackendContext, Box, CameraModel, ComponentError, Eye, Texture
+from vbench_icub import stimulus, yarp_env
+from vbench_icub.cameras_client import StereoCameras
+from vbench_icub.head import Head
+from vbench_icub.params import IcubParams
+
+_instances = itertools.count()  # local port names stay unique within a process
+
+
+class IcubBackend(Backend):
+    """An iCub's head and eyes over YARP (``vbench icub sim`` simulates one)."""
+
+    def __init__(self, params: IcubParams) -> None:
+        self.params = p = params
+        self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
+        self._yarp: Any = yarp_env.import_yarp()
+        self._yarp.Network.init()
+        self._head: Head | None = None
+        self._cameras: StereoCameras | None = None
+        self._stimulus: Any = None
+        self._failure: str | None = None
+        self._frames: tuple[np.ndarray, np.ndarray] | None = None
+        self._frames_after = 0.0
+        self._shown: stimulus.Shown | None = None
+        self._loaded: set[str] = set()
+        local = f"{p.local_prefix.rstrip('/')}/{os.getpid()}-{next(_instances)}"
+        try:
+            if not self._yarp.Network.checkNetwork(p.timeout_s):
+                raise ComponentError("no YARP name server answers (see `yarp detect`; "
+                                     "`vbench icub sim` starts one)")
+            self._head = Head(self._yarp, p.port("head"), f"{local}/head", p.carrier,
+                              p.timeout_s)
+            self.vergence_limits = self._safe_limits(self._head)
+            self._prepare_head(self._head)
+            self._cameras = StereoCameras(
+                self._yarp, {"left": p.port("left"), "right": p.port("right")}, local,
+                p.carrier, p.width, p.height)
+            self._stimulus = self._open_stimulus(f"{local}/stimulus:o")
+            self._vergence = self._head.encoder(p.vergence_joint)[0]
+        except BaseException:
+            self.close()
+            raise
+
+    @classmethod
+    def create(cls, params: IcubParams, context: BackendContext | None = None) -> IcubBackend:
+        """The backend factory: ``(params, context)`` (the context is not used)."""
+        return cls(params)
+
+    # --- set-up --------------------------------------------------------------------
+
+    def _safe_limits(self, head: Head) -> tuple[float, float]:
+        p = self.params
+        low, high = head.limits(p.vergence_joint)
+        safe = (max(low, p.vergence_min_deg), min(high, p.vergence_max_deg))
+        if not safe[0] < safe[1]:
+            raise ComponentError(f"head {head.port}: its vergence limits ({low}, {high}) and "
+                                 f"vbench's ({p.vergence_min_deg}, {p.vergence_max_deg}) do "
+                                 f"not overlap")
+        return safe
+
+    def _prepare_head(self, head: Head) -> None:
+        """Eye joints at a capped speed; version and tilt moved to where they are held."""
+        p = self.params
+        for joint in (p.vergence_joint, p.version_joint, p.tilt_joint):
+            limit = head.speed_limit(joint)
+            head.set_speed(joint, min(p.speed_deg_s, limit) if limit > 0 else p.speed_deg_s)
+        for joint, wanted in ((p.version_joint, p.version_deg), (p.tilt_joint, p.tilt_deg)):
+            low, high = head.limits(joint)
+            if not low <= wanted <= high:
+                raise ComponentError(f"head {head.port}: joint {joint} cannot hold {wanted} "
+                                     f"deg (limits {low}, {high})")
+            start = head.encoder(joint)[0]
+            head.move(joint, wanted)
+            head.wait_motion_done(joint, self._motion_timeout(abs(wanted - start)))
+
+    def _open_stimulus(self, local: str) -> Any:
+        port = self._yarp.Port()
+        port.setTimeout(self.params.timeout_s)
+        if not port.open(local):
+            raise ComponentError(f"cannot open the local port {local}")
+        remote = self.params.stimulus_port
+        if not self._yarp.Network.connect(local, remote):
+            port.close()
+            raise ComponentError(f"stimulus port {remote}: cannot connect to it (is "
+                                 f"`vbench icub sim` running?)")
+        return port
+
+    def _motion_timeout(self, distance_deg: float) -> float:
+        return distance_deg / self.params.speed_deg_s * 1.5 + self.params.timeout_s
+
+    # --- the Backend contract --------------------------------------------------------
+
+    def set_stimulus(self, texture: Texture, depth_m: float) -> None:
+        self._check_alive()
+        if depth_m <= 0:
+            raise ComponentError(f"icub: stimulus depth must be positive, got {depth_m}")
+        key = stimulus.texture_key(texture)
+        try:
+            if key not in self._loaded:
+                shown = self._show(key, depth_m)
+                if shown is None:
+                    self._ask(stimulus.load_request(self._yarp, key, texture.pixels), "loaded")
+            self._loaded.add(key)
+            shown = self._show(key, depth_m)
+            if shown is None:
+                raise ComponentError(f"stimulus port {self.params.stimulus_port}: forgot the "
+                                     f"texture {key} it just loaded")
+        except ComponentError as exc:
+            self._fail(str(exc))
+        self._shown = shown
+        self._frames = None
+        self._frames_after = max(self._frames_after, float(self._yarp.now()))
+
+    def _show(self, key: str, depth_m: float) -> stimulus.Shown | None:
+        reply = self._ask(stimulus.show_request(self._yarp, key, depth_m), "shown", "unknown")
+        return stimulus.parse_shown(reply)
+
+    def _ask(self, request: Any, *expected: str) -> Any:
+        reply = self._yarp.Bottle()
+        port = self.params.stimulus_port
+        if not self._stimulus.write(request, reply) or reply.size() == 0:
+            raise ComponentError(f"stimulus port {port} does not answer")
+        if reply.get(0).asString() not in expected:
+            raise ComponentError(f"stimulus port {port} answered {reply.toString()!r} to "
+                                 f"{request.get(0).asString()!r}")
+        return reply
+
+    def set_vergence(self, vergence_deg: float) -> float:
+        self._check_alive()
+        assert self._head is not None
+        p = self.params
+        low, high = self.vergence_limits
+        wanted = float(vergence_deg) if math.isfinite(vergence_deg) else self._vergence
+        target = min(max(wanted, low), high)
+        target = min(max(target, self._vergence - p.max_step_deg), self._vergence + p.max_step_deg)
+        try:
+            self._head.move(p.vergence_joint, target)
+            if p.wait == "motion_done":
+                done = self._head.wait_motion_done(
+                    p.vergence_joint, self._motion_timeout(abs(target - self._vergence)))
+            else:
+                done = float(self._yarp.now())
+            if p.settle_s > 0:
+                time.sleep(p.settle_s)
+            done += p.settle_s
+            self._vergence = self._head.wait_encoder_after(p.vergence_joint, done, p.timeout_s)
+            self._frames_after = max(done, self._frames_after)
+            self._frames = self._take_pair()
+        except ComponentError as exc:
+            self._fail(str(exc))
+        return self._vergence
+
+    def _take_pair(self) -> tuple[np.ndarray, np.ndarray]:
+        assert self._cameras is not None
+        p = self.params
+        return self._cameras.pair_after(self._frames_after, p.stamp_tolerance_s, p.timeout_s)
+
+    @property
+    def vergence_deg(self) -> float:
+        return self._vergence
+
+    @property
+    def depth_m(self) -> float:
+        if self._shown is None:
+            raise ComponentError("icub: no stimulus shown yet")
+        return self._shown.depth_m
+
+    def render(self, eye: Eye, box: Box) -> np.ndarray:
+        self._check_alive()
+        if self._frames is None:
+            try:
+                self._frames = self._take_pair()
+            except ComponentError as exc:
+                self._fail(str(exc))
+        assert self._frames is not None
+        image = self._frames[0 if eye == "left" else 1]
+        sensor = self.camera.sensor
+        if sensor.contains(box):
+            return np.ascontiguousarray(image[box.y0:box.y1, box.x0:box.x1])
+        out = np.zeros(box.shape, dtype=np.float32)
+        x0, y0 = max(box.x0, 0), max(box.y0, 0)
+        x1, y1 = min(box.x1, sensor.width), min(box.y1, sensor.height)
+        if x1 > x0 and y1 > y0:
+            out[y0 - box.y0:y1 - box.y0, x0 - box.x0:x1 - box.x0] = image[y0:y1, x0:x1]
+        return out
+
+    # --- watchdog and shutdown -------------------------------------------------------
+
+    def _fail(self, message: str) -> None:
+        self._failure = message
+        raise ComponentError(f"icub: {message}; the backend stopped (no further motion)")
+
+    def _check_alive(self) -> None:
+        if self._failure is not None:
+            raise ComponentError(f"icub: stopped earlier ({self._failure}); no further motion")
+
+    def close(self) -> None:
+        """Close every port and the control board (safe to call twice)."""
+        if self._cameras is not None:
+            self._cameras.close()
+            self._cameras = None
+        if self._stimulus is not None:
+            self._stimulus.close()
+            self._stimulus = None
+        if self._head is not None:
+            self._head.close()
+            self._head = None
+        if self._yarp is not None:
+            self._yarp.Network.fini()
+            self._yarp = None

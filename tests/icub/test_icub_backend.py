@@ -1,0 +1,112 @@
+"""The ``icub`` backend against the simulated iCub: motion, images, safety, watchdog."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+from conftest import Sim
+from support import random_texture
+
+from vbench.api import ComponentError, Texture
+from vbench.testing import check_backend
+from vbench.testing.checks import component
+from vbench_icub.backend import IcubBackend
+from vbench_icub.params import IcubParams
+
+TEXTURE = Texture("noise", random_texture(256, seed=3))
+
+
+@pytest.fixture
+def backend(sim: Sim, in_network: Any) -> Iterator[IcubBackend]:
+    icub = IcubBackend(IcubParams(speed_deg_s=100.0, timeout_s=1.0))
+    try:
+        yield icub
+    finally:
+        icub.close()
+
+
+def test_the_backend_moves_the_vergence_and_reads_it_back(backend: IcubBackend) -> None:
+    backend.set_stimulus(TEXTURE, 0.8)
+    assert backend.depth_m == pytest.approx(0.8)
+    for wanted in (3.0, 7.5, 7.0):
+        started = time.monotonic()
+        reached = backend.set_vergence(wanted)
+        assert reached == pytest.approx(wanted, abs=1e-6)
+        assert backend.vergence_deg == reached
+        left = backend.render("left", backend.camera.sensor)
+        right = backend.render("right", backend.camera.central_box(64, 48))
+        assert left.shape == (240, 320) and right.shape == (48, 64)
+        assert left.dtype == np.float32 and float(left.std()) > 0.0
+        assert time.monotonic() - started < 1.0
+
+
+def test_the_images_follow_the_vergence(backend: IcubBackend) -> None:
+    """At the target the eyes' centres agree; 2 deg off they do not."""
+    backend.set_stimulus(TEXTURE, 1.0)
+    box = backend.camera.central_box(64, 64)
+
+    def mismatch(vergence: float) -> float:
+        backend.set_vergence(vergence)
+        return float(np.abs(backend.render("left", box) - backend.render("right", box)).mean())
+
+    target = backend.target_vergence_deg()
+    assert mismatch(target) < 0.5 * mismatch(target + 2.0)
+
+
+def test_the_backend_passes_the_conformance_kit(sim: Sim, in_network: Any) -> None:
+    spec = component("backend", "icub", IcubBackend.create, IcubParams)
+    report = check_backend(spec, params={"speed_deg_s": 100.0, "timeout_s": 1.0})
+    assert len(report.passed) >= 5, report
+
+
+def test_a_command_of_1e6_deg_is_clipped(sim: Sim, in_network: Any) -> None:
+    icub = IcubBackend(IcubParams(speed_deg_s=100.0, max_step_deg=30.0, timeout_s=1.0))
+    try:
+        icub.set_stimulus(TEXTURE, 1.0)
+        assert icub.vergence_limits == (0.0, 20.0)  # the robot's (0, 90) and vbench's (0, 20)
+        assert icub.set_vergence(1e6) == pytest.approx(20.0)
+        assert icub.set_vergence(-1e6) == pytest.approx(0.0)
+        assert icub.set_vergence(float("nan")) == pytest.approx(0.0)
+    finally:
+        icub.close()
+    stepped = IcubBackend(IcubParams(speed_deg_s=100.0, max_step_deg=3.0, timeout_s=1.0))
+    try:
+        stepped.set_vergence(0.0)
+        assert stepped.set_vergence(1e6) == pytest.approx(3.0)
+    finally:
+        stepped.close()
+
+
+def test_a_killed_head_stops_the_run_naming_its_port(sim: Sim, backend: IcubBackend) -> None:
+    backend.set_stimulus(TEXTURE, 1.0)
+    backend.set_vergence(4.0)
+    os.kill(sim.pids["head"], signal.SIGKILL)
+    time.sleep(0.2)
+    with pytest.raises(ComponentError, match="/icubSim/head"):
+        backend.set_vergence(6.0)
+    with pytest.raises(ComponentError, match="no further motion"):
+        backend.set_vergence(5.0)
+
+
+def test_a_killed_camera_process_stops_the_run_naming_its_ports(
+        sim: Sim, backend: IcubBackend) -> None:
+    backend.set_stimulus(TEXTURE, 1.0)
+    backend.set_vergence(4.0)
+    os.kill(sim.pids["cameras"], signal.SIGKILL)
+    time.sleep(0.2)
+    with pytest.raises(ComponentError, match="/icubSim/cam/left") as error:
+        backend.set_vergence(6.0)
+    assert "/icubSim/cam/right" in str(error.value)
+    with pytest.raises(ComponentError, match="no further motion"):
+        backend.render("left", backend.camera.sensor)
+
+
+def test_no_robot_is_a_clear_error(yarp_network: Any, in_network: Any) -> None:
+    with pytest.raises(ComponentError, match="/nobot/head"):
+        IcubBackend(IcubParams(robot="/nobot", timeout_s=0.5))
