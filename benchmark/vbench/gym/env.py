@@ -1,0 +1,259 @@
+"""VergenceEnv: vbench's vergence task as a Gymnasium environment.
+
+It walks the stimuli of one phase of a vbench job exactly as :func:`vbench.protocol.
+run_phase` does (on a new stimulus: set texture and depth, reset the vergence; observe;
+act; move the eyes, clipped), so ``reset(seed=i)`` shows the stimuli of the job of seed
+index ``i`` of the condition: the training schedule by default, the shared test
+sequence with ``phase="test"``. An episode is ``episode_stimuli`` stimuli of
+``stimulus_period`` steps each; it ends truncated (the task has no terminal state).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, Literal, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.error import ResetNeeded
+
+from vbench.api import PAPER_ACTIONS_DEG, Backend, StereoFrame, TextureSet
+from vbench.execution import build_components, job_seeds
+from vbench.gym.condition import PLACEHOLDER, resolve_condition
+from vbench.gym.layout import Kind, Layout, Observation
+from vbench.gym.rewards import IntrinsicConfig, IntrinsicReward, RewardKind
+from vbench.jobs import ControllerChoice, JobSpec, SeedChoice
+from vbench.observation import Eyes
+from vbench.plugins import Registry, default_registry
+from vbench.protocol import Schedule, make_schedule
+from vbench.schema import PhaseConfig
+from vbench.textures import load_texture_set
+
+#: The largest relative vergence change of the continuous action space, deg.
+MAX_ACTION_DEG = 8.0
+ActionKind = Literal["discrete", "continuous"]
+Phase = Literal["train", "test"]
+
+
+class VergenceEnv(gym.Env[Observation, Any]):
+    """Verge on a textured plane from the two central windows (see docs/gym.md)."""
+
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012
+
+    def __init__(self, *, scenario: str | Path | None = None, condition: str | None = None,
+                 backend: Mapping[str, Any] | None = None,
+                 textures: Mapping[str, Any] | None = None,
+                 protocol: Mapping[str, Any] | None = None,
+                 perturbations: Sequence[Mapping[str, Any]] | None = None,
+                 reward: RewardKind = "error", intrinsic: Mapping[str, Any] | None = None,
+                 observation: Kind = "stereo", window: int = 128, levels: int = 0,
+                 fine_window: int = 72, action: ActionKind = "discrete",
+                 phase: Phase = "train", episode_stimuli: int = 1,
+                 render_mode: str | None = None) -> None:
+        if reward not in ("error", "intrinsic"):
+            raise ValueError(f"reward must be 'error' or 'intrinsic', got {reward!r}")
+        if intrinsic is not None and reward != "intrinsic":
+            raise ValueError("intrinsic= configures reward='intrinsic' only")
+        if action not in ("discrete", "continuous"):
+            raise ValueError(f"action must be 'discrete' or 'continuous', got {action!r}")
+        if phase not in ("train", "test"):
+            raise ValueError(f"phase must be 'train' or 'test', got {phase!r}")
+        if episode_stimuli < 1:
+            raise ValueError(f"episode_stimuli must be at least 1, got {episode_stimuli}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.registry: Registry = default_registry()
+        job = resolve_condition(self.registry, scenario=scenario, condition=condition,
+                                backend=backend, textures=textures, protocol=protocol,
+                                perturbations=perturbations)
+        random = self.registry.get("controller", PLACEHOLDER["name"])
+        self.job: JobSpec = dataclasses.replace(
+            job, controller=ControllerChoice(random.name, random.validate({})))
+        self.layout = Layout(observation, window, levels, fine_window)
+        self.phase: Phase = phase
+        self.config: PhaseConfig = job.protocol.train if phase == "train" else job.protocol.test
+        self.textures: TextureSet = load_texture_set(
+            self.registry, job.textures.train if phase == "train" else job.textures.test)
+        self.reward_kind: RewardKind = reward
+        self.intrinsic_config = IntrinsicConfig.parse(intrinsic)
+        self.action_kind: ActionKind = action
+        self.episode_steps = episode_stimuli * self.config.stimulus_period
+        self.render_mode = render_mode
+        self.observation_space = self.layout.space()
+        self.action_space: spaces.Space[Any] = (
+            spaces.Discrete(len(PAPER_ACTIONS_DEG)) if action == "discrete" else
+            spaces.Box(-MAX_ACTION_DEG, MAX_ACTION_DEG, shape=(1,), dtype=np.float32))
+        self._actions = np.asarray(PAPER_ACTIONS_DEG, dtype=np.float64)
+        self._backend: Backend | None = None
+        self._eyes: Eyes | None = None
+        self._coder_eyes: Eyes | None = None
+        self._coder: IntrinsicReward | None = None
+        self._onsets: set[int] = set()
+        self._clip_warned = False
+        self._frame: StereoFrame | None = None
+        self._done = True
+
+    # --- the job's components and stimuli ------------------------------------------------
+
+    def _start(self, seed_index: int) -> None:
+        """Build the components of the job of ``seed_index`` and rewind its schedule."""
+        self.close()
+        job = dataclasses.replace(self.job, seed=SeedChoice(self.job.seed.root, seed_index))
+        parts = build_components(job, self.registry)
+        self._backend = parts.backend
+        scheduled = parts.eyes.scheduled
+        self._eyes = Eyes(parts.backend, scheduled, self.layout.frame_size)
+        seeds = job_seeds(job.seed.root, seed_index)
+        if self.reward_kind == "intrinsic":
+            self._coder = IntrinsicReward(self.intrinsic_config, self.registry,
+                                          seeds.controller, seed_index)
+            self._coder_eyes = (self._eyes if self._coder.frame_size == self.layout.frame_size
+                                else Eyes(parts.backend, scheduled, self._coder.frame_size))
+        training = self.phase == "train"
+        self._onsets = {item.onset for item in scheduled} if training else set()
+        for eyes in {id(e): e for e in (self._eyes, self._coder_eyes) if e}.values():
+            eyes.set_iteration(0 if training else None)
+        self._schedule_rng = np.random.default_rng(seeds.schedule if training else seeds.test)
+        self._schedule: Schedule = self._draw_schedule()
+        self._stimulus = 0  # of the phase: the index into the schedules drawn so far
+        self._offset = 0  # the index of the first stimulus of self._schedule
+
+    def _draw_schedule(self) -> Schedule:
+        return make_schedule(self.config, len(self.textures), self._schedule_rng)
+
+    def _begin_stimulus(self) -> None:
+        """Show the next stimulus of the phase and reset the vergence to its start."""
+        assert self._backend is not None
+        local = self._stimulus - self._offset
+        if local >= len(self._schedule.depths_m):  # past the job's schedule: draw on
+            self._offset += len(self._schedule.depths_m)
+            self._schedule, local = self._draw_schedule(), 0
+        texture = self.textures.textures[int(self._schedule.textures[local])]
+        self._depth = float(self._schedule.depths_m[local])
+        self._texture = texture.name
+        self._backend.set_stimulus(texture, self._depth)
+        self._backend.set_vergence(float(self._schedule.vergences_deg[local]))
+        self._iteration = self._stimulus * self.config.stimulus_period
+        self._stimulus += 1
+        self._frame = None
+        self._apply_onsets(new_stimulus=True)
+
+    def _apply_onsets(self, new_stimulus: bool) -> bool:
+        """Switch on the insults whose onset is this iteration; re-aim at the target then."""
+        assert self._eyes is not None
+        onset = self._iteration in self._onsets
+        if onset:
+            for eyes in {id(e): e for e in (self._eyes, self._coder_eyes) if e}.values():
+                eyes.set_iteration(self._iteration)
+        if new_stimulus or onset:
+            self._target, self._nominal = self._eyes.target_vergence_deg()
+        return onset
+
+    # --- the Gymnasium API ---------------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[Observation, dict[str, Any]]:
+        """Start an episode on the next stimulus; ``seed=i``: on the first of job ``i``'s."""
+        super().reset(seed=seed, options=options)
+        if seed is not None or self._backend is None:
+            index = seed if seed is not None else int(self.np_random.integers(2**31))
+            if index < 0:
+                raise ValueError(f"seed must be a non-negative integer, got {seed}")
+            self._start(index)
+            self._seed_index = index
+        self._step = 0
+        self._done = False
+        self._begin_stimulus()
+        self._frame = None
+        return self._observe(), self._info()
+
+    def step(self, action: Any) -> tuple[Observation, SupportsFloat, bool, bool,
+                                         dict[str, Any]]:
+        if self._done:
+            raise ResetNeeded("the episode has ended (truncated after "
+                              f"{self.episode_steps} steps); call reset() before step()")
+        assert self._backend is not None and self._eyes is not None
+        change = self._action_deg(action)
+        self._backend.set_vergence(self._backend.vergence_deg + change)
+        self._step += 1
+        error = self._backend.vergence_deg - self._target
+        after: StereoFrame | None = None  # the frame after the action, if already rendered
+        if self._coder is not None:
+            assert self._coder_eyes is not None
+            coder_frame = self._coder_eyes.observe()
+            if self._coder_eyes is self._eyes:
+                after = coder_frame
+            reward = self._coder(coder_frame, new_stimulus=False)
+        else:
+            reward = -abs(error)
+        truncated = self._step >= self.episode_steps
+        if not truncated and self._step % self.config.stimulus_period == 0:
+            self._begin_stimulus()
+            after = None
+        else:
+            self._iteration += 1
+            if self._apply_onsets(new_stimulus=False):
+                after = None
+        self._frame = after
+        self._done = truncated
+        return self._observe(), float(reward), False, truncated, self._info()
+
+    def _action_deg(self, action: Any) -> float:
+        """The relative vergence change of an action, deg."""
+        if self.action_kind == "discrete":
+            if not self.action_space.contains(action):
+                raise ValueError(f"action must be an integer in 0..{len(self._actions) - 1} "
+                                 f"(an index into vbench.api.PAPER_ACTIONS_DEG), got {action!r}")
+            return float(self._actions[int(action)])
+        values = np.asarray(action, dtype=np.float64).reshape(-1)
+        if values.size != 1:
+            raise ValueError(f"action must hold one value (deg), got shape {np.shape(action)}")
+        value = float(values[0])
+        if not math.isfinite(value):
+            raise ValueError(f"action must be a finite vergence change in deg, got {value}")
+        if abs(value) > MAX_ACTION_DEG:
+            if not self._clip_warned:
+                warnings.warn(f"action {value:g} deg is outside [-{MAX_ACTION_DEG:g}, "
+                              f"{MAX_ACTION_DEG:g}]: clipped (warned once)", stacklevel=3)
+                self._clip_warned = True
+            value = max(-MAX_ACTION_DEG, min(MAX_ACTION_DEG, value))
+        return value
+
+    def _observe(self) -> Observation:
+        assert self._eyes is not None
+        if self._frame is None:
+            self._frame = self._eyes.observe()
+        return self.layout.observe(self._frame)
+
+    def _info(self) -> dict[str, Any]:
+        assert self._backend is not None
+        vergence = self._backend.vergence_deg
+        return {"error_deg": vergence - self._target, "target_deg": self._target,
+                "vergence_deg": vergence, "error_raw_deg": vergence - self._nominal,
+                "depth_m": self._depth, "texture": self._texture,
+                "stimulus": self._stimulus - 1, "iteration": self._iteration,
+                "seed_index": self._seed_index}
+
+    def render(self) -> np.ndarray | None:
+        """``rgb_array``: the left and right windows side by side, uint8 (H, 2W, 3)."""
+        if self.render_mode is None:
+            return None
+        if self._eyes is None:
+            raise ResetNeeded("call reset() before render()")
+        frame = self._frame if self._frame is not None else self._eyes.observe()
+        gray = np.clip(np.concatenate([frame.left, frame.right], axis=1), 0.0, 1.0)
+        pixels = np.round(gray * 255.0).astype(np.uint8)
+        return np.repeat(pixels[:, :, None], 3, axis=2)
+
+    def close(self) -> None:
+        if self._backend is not None:
+            self._backend.close()
+        self._backend = self._eyes = self._coder_eyes = None
+        self._coder = None
+        self._frame = None
+        self._done = True

@@ -1,0 +1,122 @@
+"""The ``policy`` controller: any policy over the environment's observation, scored by vbench.
+
+A policy is a function of the observation (``function = "module:function"``) or a saved
+Stable-Baselines3 model (``sb3_model = "model.zip"``, loaded on first use; stochastic in
+training, deterministic in testing). Its action is an index into the paper's 11 actions
+(``action = "discrete"``) or a change in degrees (``"continuous"``, clipped to +-8).
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from vbench.api import (
+    PAPER_ACTIONS_DEG,
+    ComponentError,
+    Controller,
+    ControllerContext,
+    StereoFrame,
+)
+from vbench_policy.layout import Observation, observe
+from vbench_policy.params import PolicyParams
+
+#: The largest relative vergence change of a continuous policy, deg (the env's).
+MAX_ACTION_DEG = 8.0
+
+Policy = Callable[[Observation, bool], Any]
+
+
+class PolicyController(Controller):
+    """Builds the env's observation from the frame and asks the policy for an action."""
+
+    def __init__(self, params: PolicyParams, context: ControllerContext) -> None:
+        self.params = params
+        self.observation_size = (params.window, params.window)
+        self.actions = np.asarray(PAPER_ACTIONS_DEG, dtype=np.float64)
+        self.training = True
+        self._policy: Policy | None = None
+        self._last = 0.0
+
+    @classmethod
+    def from_params(cls, params: PolicyParams, context: ControllerContext) -> PolicyController:
+        return cls(params, context)
+
+    def set_training(self, training: bool) -> None:
+        self.training = training
+
+    def observation(self, frame: StereoFrame) -> Observation:
+        """The observation the env would give for ``frame``."""
+        p = self.params
+        return observe(frame, p.observation, p.levels, p.fine_window)
+
+    def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
+        policy = self._policy or self._load()
+        self._last = self._degrees(policy(self.observation(frame), not self.training))
+        return self._last
+
+    def diagnostics(self) -> Mapping[str, float]:
+        return {"command_deg": self._last}
+
+    def _degrees(self, action: Any) -> float:
+        values = np.asarray(action).reshape(-1)
+        if values.size != 1:
+            raise ComponentError(f"policy: expected one action, got shape {np.shape(action)}")
+        if self.params.action == "discrete":
+            index = int(values[0])
+            if index != values[0] or not 0 <= index < self.actions.size:
+                raise ComponentError(f"policy: action {values[0]!r} is not an index in "
+                                     f"0..{self.actions.size - 1}")
+            return float(self.actions[index])
+        value = float(values[0])
+        if not math.isfinite(value):
+            raise ComponentError(f"policy: the action {value} deg is not finite")
+        return max(-MAX_ACTION_DEG, min(MAX_ACTION_DEG, value))
+
+    # --- loading ---------------------------------------------------------------------
+
+    def _load(self) -> Policy:
+        p = self.params
+        self._policy = _function(p.function) if p.function else _sb3(p.sb3_model or "",
+                                                                      p.sb3_algorithm)
+        return self._policy
+
+
+def _function(reference: str) -> Policy:
+    module_name, _, name = reference.partition(":")
+    try:
+        function = getattr(importlib.import_module(module_name), name)
+    except (ImportError, AttributeError) as exc:
+        raise ComponentError(f"policy: cannot import {reference}: {exc}") from None
+    if not callable(function):
+        raise ComponentError(f"policy: {reference} is not callable")
+
+    def policy(observation: Observation, deterministic: bool) -> Any:
+        return function(observation)
+
+    return policy
+
+
+def _sb3(path: str, algorithm: str) -> Policy:
+    try:
+        sb3 = importlib.import_module("stable_baselines3")
+    except ImportError:
+        raise ComponentError("policy: sb3_model needs stable-baselines3 "
+                             "(pip install 'vbench[rl]')") from None
+    cls = getattr(sb3, algorithm, None)
+    if cls is None:
+        raise ComponentError(f"policy: stable_baselines3 has no algorithm {algorithm!r}")
+    try:
+        model = cls.load(path, device="cpu")
+    except (OSError, ValueError, KeyError) as exc:
+        raise ComponentError(f"policy: cannot load {path} as {algorithm}: {exc}") from None
+
+    def policy(observation: Observation, deterministic: bool) -> Any:
+        action, _ = model.predict(observation, deterministic=deterministic)
+        return action
+
+    return policy
