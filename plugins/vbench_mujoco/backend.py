@@ -302,19 +302,25 @@ class MujocoBackend(Backend):
         return out
 
     def _render_inside(self, eye: Eye, box: Box) -> np.ndarray:
-        """One eye's box inside the sensor. A left box like the last right one renders
-        both eyes in one pass (side by side: one GL round trip instead of two) and keeps
-        the right image for the right eye's request that follows, at the same pose."""
+        """One eye's box inside the sensor.
+
+        A left box within the last right one (the right eye's source box of the
+        controller's window: the window itself, or larger through an insult) renders both
+        eyes over that right box in one pass (side by side: one GL round trip instead of
+        two), crops the left box from it and keeps the right image for the right eye's
+        request that follows, at the same pose.
+        """
         if eye == "right":
             paired, self._paired = self._paired, None
             self._pair_box = box
             if paired is not None and paired[0] == box and paired[1] == self._version:
                 return paired[2]
             return self._draw(box, ("right",))[0]
-        if box == self._pair_box:
-            left, right = self._draw(box, ("left", "right"))
-            self._paired = (box, self._version, right)
-            return left
+        pair_box = self._pair_box
+        if pair_box is not None and pair_box.contains(box):
+            left, right = self._draw(pair_box, ("left", "right"))
+            self._paired = (pair_box, self._version, right)
+            return left if pair_box == box else np.ascontiguousarray(pair_box.crop(left, box))
         return self._draw(box, ("left",))[0]
 
     def _draw(self, box: Box, eyes: tuple[Eye, ...]) -> list[np.ndarray]:

@@ -226,6 +226,12 @@ def test_both_eyes_in_one_pass_match_one_eye_at_a_time(registry: Registry,
                 assert paired.flags.c_contiguous
                 assert np.abs(paired - alone).max() <= GL_ROUNDING + 1e-6, (vergence, eye)
             assert backend._pair_box == box  # type: ignore[attr-defined]
+        # a right box holding the left one (an insult's source box): cropped from the pair
+        source = box.expand(9)
+        backend.render("right", source)
+        for eye, wanted in (("left", box), ("right", source)):
+            assert np.abs(backend.render(eye, wanted) - single.render(eye, wanted)).max() <= (
+                GL_ROUNDING + 1e-6), eye
         backend.render("left", box)
         backend.set_vergence(12.0)  # the right image rendered with the left one is stale
         single.set_vergence(12.0)
