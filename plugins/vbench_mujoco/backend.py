@@ -308,7 +308,8 @@ class MujocoBackend(Backend):
         controller's window: the window itself, or larger through an insult) renders both
         eyes over that right box in one pass (side by side: one GL round trip instead of
         two), crops the left box from it and keeps the right image for the right eye's
-        request that follows, at the same pose.
+        request that follows, at the same pose. A pixel may then differ by 1/255 from a
+        render of its box alone (GL rounding); the same requests give the same images.
         """
         if eye == "right":
             paired, self._paired = self._paired, None
