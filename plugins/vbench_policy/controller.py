@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import math
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -110,6 +111,9 @@ def _sb3(path: str, algorithm: str) -> Policy:
     cls = getattr(sb3, algorithm, None)
     if cls is None:
         raise ComponentError(f"policy: stable_baselines3 has no algorithm {algorithm!r}")
+    if not Path(path).is_file():
+        raise ComponentError(f"policy: sb3_model: no such file: {path} (train one first, "
+                             f"e.g. with examples/ppo_vergence.py)")
     try:
         model = cls.load(path, device="cpu")
     except (OSError, ValueError, KeyError) as exc:

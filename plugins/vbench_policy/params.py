@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import re
-from pathlib import Path
 from typing import Literal
 
 from pydantic import Field, model_validator
@@ -26,7 +25,8 @@ class PolicyParams(Params):
                           "(an index into the paper's actions, or deg)",
         examples=["vbench_policy.reference:hold"])
     sb3_model: str | None = Field(None, description="a saved Stable-Baselines3 model (.zip), "
-                                                    "loaded on first use")
+                                                    "loaded on first use (a missing file fails "
+                                                    "the job then, not the validation)")
     sb3_algorithm: str = Field("PPO", pattern=r"^[A-Z][A-Za-z0-9]*$",
                                description="the stable_baselines3 class that saved it")
     observation: Literal["stereo", "multiscale"] = Field(
@@ -45,8 +45,6 @@ class PolicyParams(Params):
                              "(a saved model's .zip)")
         if self.function is not None and not re.match(FUNCTION_PATTERN, self.function):
             raise ValueError(f"function must read 'module:function', got {self.function!r}")
-        if self.sb3_model is not None and not Path(self.sb3_model).is_file():
-            raise ValueError(f"sb3_model: no such file: {self.sb3_model}")
         if self.observation == "multiscale" and self.fine_window > self.window:
             raise ValueError(f"fine_window ({self.fine_window}) exceeds window ({self.window})")
         return self

@@ -1,0 +1,274 @@
+"""vbench.gym: the Gymnasium API, its checks, and the protocol it must reproduce."""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.error import ResetNeeded
+from gymnasium.utils.env_checker import check_env
+
+import vbench.gym
+from vbench.api import PAPER_ACTIONS_DEG, Controller, StereoFrame
+from vbench.errors import ScenarioError
+from vbench.execution import build_components, job_seeds
+from vbench.gym import ENV_IDS, VergenceEnv
+from vbench.gym.condition import resolve_condition
+from vbench.jobs import SeedChoice
+from vbench.plugins import Registry
+from vbench.protocol import make_schedule, run_phase
+from vbench.textures import load_texture_set
+
+SHORT = {"protocol": {"train": {"iterations": 200}, "test": {"iterations": 100}}}
+
+
+def test_the_ids_are_registered_for_every_paper_insult() -> None:
+    expected = {"vbench/Vergence-v0", "vbench/Vergence-blur1-v0", "vbench/Vergence-blur4-v0",
+                "vbench/Vergence-blur16-v0", "vbench/Vergence-roll5-v0",
+                "vbench/Vergence-roll15-v0", "vbench/Vergence-roll25-v0",
+                "vbench/Vergence-tilt2-v0", "vbench/Vergence-tilt6-v0",
+                "vbench/Vergence-tilt16-v0", "vbench/Vergence-pan2-v0",
+                "vbench/Vergence-pan4-v0"}
+    assert set(ENV_IDS) == expected
+    assert expected <= set(gym.registry)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_check_env_passes_without_warnings(env_id: str) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env = gym.make(env_id)
+        check_env(env.unwrapped)
+        env.close()
+
+
+def test_spaces_and_info() -> None:
+    env = gym.make("vbench/Vergence-v0")
+    assert env.observation_space == gym.spaces.Box(0.0, 1.0, (2, 128, 128), np.float32)
+    assert env.action_space == gym.spaces.Discrete(11)
+    observation, info = env.reset(seed=0)
+    assert observation.dtype == np.float32 and observation.shape == (2, 128, 128)
+    assert {"error_deg", "target_deg", "vergence_deg"} <= set(info)
+    assert info["error_deg"] == pytest.approx(info["vergence_deg"] - info["target_deg"])
+    hold = PAPER_ACTIONS_DEG.index(0.0)
+    _, reward, terminated, truncated, after = env.step(hold)
+    assert reward == pytest.approx(-abs(info["error_deg"]))
+    assert after["vergence_deg"] == info["vergence_deg"] and not terminated and not truncated
+
+
+def test_multiscale_and_reduced_layouts() -> None:
+    env = gym.make("vbench/Vergence-v0", observation="multiscale", levels=3)
+    observation, _ = env.reset(seed=1)
+    assert observation["coarse"].shape == (2, 16, 16) and observation["fine"].shape == (2, 72, 72)
+    assert observation in env.observation_space
+    small = gym.make("vbench/Vergence-v0", window=64, levels=1)
+    assert small.observation_space.shape == (2, 32, 32)
+
+
+def test_the_plugin_builds_the_observation_exactly_as_the_env() -> None:
+    from vbench_policy.layout import observe
+
+    rng = np.random.default_rng(0)
+    frame = StereoFrame(rng.random((128, 128), dtype=np.float32),
+                        rng.random((128, 128), dtype=np.float32))
+    for kind in ("stereo", "multiscale"):
+        for levels in (0, 2, 3):
+            mine = vbench.gym.Layout(kind, 128, levels, 72).observe(frame)  # type: ignore[arg-type]
+            theirs = observe(frame, kind, levels, 72)
+            assert gym.utils.env_checker.data_equivalence(mine, theirs, exact=True)
+
+
+class _Replay(Controller):
+    """Plays a fixed sequence of actions and keeps every frame it is shown."""
+
+    observation_size = (128, 128)
+
+    def __init__(self, actions: list[float]) -> None:
+        self.actions = iter(actions)
+        self.frames: list[StereoFrame] = []
+
+    def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
+        self.frames.append(frame)
+        return next(self.actions)
+
+
+@pytest.mark.parametrize("phase", ["train", "test"])
+def test_reset_seed_walks_the_stimuli_of_the_job_with_that_seed(registry: Registry,
+                                                                 phase: str) -> None:
+    perturbations = [{"name": "tilt", "params": {"angle": 6.0}, "onset": 50}]
+    seed_index = 3
+    env = gym.make("vbench/Vergence-v0", **SHORT, perturbations=perturbations, phase=phase,
+                   episode_stimuli=4)
+    rng = np.random.default_rng(7)
+    actions = [int(a) for a in rng.integers(0, 11, size=100)]
+    observations, errors = [], []
+    observation, info = env.reset(seed=seed_index)
+    for action in actions:
+        observations.append(observation)
+        errors.append(info["error_deg"])
+        observation, _, _, truncated, info = env.step(action)
+        if truncated:
+            observation, info = env.reset()
+    job = resolve_condition(registry, **SHORT, perturbations=perturbations)
+    job = dataclasses.replace(job, seed=SeedChoice(job.seed.root, seed_index))
+    parts = build_components(job, registry)
+    seeds = job_seeds(job.seed.root, seed_index)
+    config = job.protocol.train if phase == "train" else job.protocol.test
+    textures = load_texture_set(registry, job.textures.train if phase == "train"
+                                else job.textures.test)
+    replay = _Replay([PAPER_ACTIONS_DEG[a] for a in actions])
+    eyes = type(parts.eyes)(parts.backend, parts.eyes.scheduled, replay.observation_size)
+    schedule = make_schedule(config, len(textures), np.random.default_rng(
+        seeds.schedule if phase == "train" else seeds.test))
+    record = run_phase(parts.backend, eyes, replay, textures, schedule,
+                       training=phase == "train")
+    np.testing.assert_allclose(errors, record.errors, atol=1e-5)
+    for observation, frame in zip(observations, replay.frames, strict=True):
+        assert np.array_equal(observation, np.clip(np.stack([frame.left, frame.right]), 0, 1))
+
+
+def test_same_seed_same_rollout_and_other_seed_other_stimuli() -> None:
+    def rollout(seed: int) -> list[Any]:
+        env = gym.make("vbench/Vergence-v0")
+        env.action_space.seed(seed)
+        out = [env.reset(seed=seed)[1]["target_deg"]]
+        for _ in range(25):
+            observation, reward, _, truncated, info = env.step(env.action_space.sample())
+            out.append((float(observation.sum()), reward, info["error_deg"]))
+            if truncated:
+                out.append(env.reset()[1]["target_deg"])
+        return out
+
+    assert rollout(5) == rollout(5)
+    assert rollout(5)[0] != rollout(6)[0]
+
+
+def test_the_episode_is_one_stimulus_by_default_and_configurable() -> None:
+    for stimuli in (1, 3):
+        env = gym.make("vbench/Vergence-v0", episode_stimuli=stimuli)
+        env.reset(seed=0)
+        steps, truncated = 0, False
+        while not truncated:
+            _, _, terminated, truncated, _ = env.step(5)
+            assert not terminated
+            steps += 1
+        assert steps == 10 * stimuli
+
+
+def test_step_after_the_episode_ended_needs_a_reset() -> None:
+    env = VergenceEnv()
+    with pytest.raises(ResetNeeded, match="reset"):
+        env.step(0)
+    env.reset(seed=0)
+    for _ in range(10):
+        env.step(5)
+    with pytest.raises(ResetNeeded, match="episode has ended"):
+        env.step(5)
+    env.reset()
+    env.step(5)
+
+
+def test_continuous_actions_are_clipped_once_with_a_warning_and_nan_is_rejected() -> None:
+    env = gym.make("vbench/Vergence-v0", action="continuous")
+    assert env.action_space == gym.spaces.Box(-8.0, 8.0, (1,), np.float32)
+    _, info = env.reset(seed=0)
+    with pytest.warns(UserWarning, match="clipped"):
+        _, _, _, _, after = env.step(np.array([-30.0], np.float32))
+    assert after["vergence_deg"] == pytest.approx(max(0.0, info["vergence_deg"] - 8.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env.step(np.array([30.0]))  # warned once only
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan]))
+    with pytest.raises(ValueError, match="one value"):
+        env.step(np.array([1.0, 2.0]))
+
+
+def test_a_discrete_action_out_of_range_is_rejected() -> None:
+    env = gym.make("vbench/Vergence-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="0..10"):
+        env.step(11)
+
+
+def test_bad_keyword_arguments_and_conditions_are_clear() -> None:
+    with pytest.raises(TypeError, match="windw"):
+        gym.make("vbench/Vergence-v0", windw=64)
+    with pytest.raises(ValueError, match="reward must be"):
+        gym.make("vbench/Vergence-v0", reward="pain")
+    with pytest.raises(ScenarioError, match="backend.name"):
+        gym.make("vbench/Vergence-v0", backend={"name": "planr"})
+    scenario = Path(__file__).resolve().parents[2] / "scenarios" / "classic_tilt.toml"
+    with pytest.raises(ScenarioError, match="no condition 'tilt3'.*did you mean"):
+        gym.make("vbench/Vergence-v0", scenario=str(scenario), condition="tilt3")
+    with pytest.raises(ScenarioError, match="choose one with condition="):
+        gym.make("vbench/Vergence-v0", scenario=str(scenario))
+    with pytest.raises(ScenarioError, match="not both"):
+        gym.make("vbench/Vergence-tilt2-v0", scenario=str(scenario), condition="tilt2")
+
+
+def test_a_scenario_condition_gives_its_insult() -> None:
+    scenario = Path(__file__).resolve().parents[2] / "scenarios" / "classic_tilt.toml"
+    env = gym.make("vbench/Vergence-v0", scenario=str(scenario), condition="tilt6")
+    inline = gym.make("vbench/Vergence-tilt6-v0", protocol={"train": {"iterations": 10_000}})
+    a, info_a = env.reset(seed=2)
+    b, info_b = inline.reset(seed=2)
+    # the scenario's root seed is 2013, the inline one's 0: other stimuli, same insult
+    assert info_a["target_deg"] != info_b["target_deg"]
+    unwrapped: Any = env.unwrapped
+    assert [p.name for p in unwrapped.job.perturbations] == ["tilt"]
+    assert unwrapped.job.seed.root == 2013
+
+
+@pytest.mark.parametrize("mode", ["sync", "async"])
+def test_vector_envs_give_the_rollouts_of_single_envs(mode: str) -> None:
+    seeds = [0, 1, 2, 3]
+    actions = np.random.default_rng(1).integers(0, 11, size=(12, 4))
+    vec = gym.make_vec("vbench/Vergence-v0", num_envs=4, vectorization_mode=mode)
+    observations, infos = vec.reset(seed=seeds)
+    rewards = []
+    for step in actions:
+        observations, reward, _, _, infos = vec.step(step)
+        rewards.append(reward)
+    vec.close()
+    for column, seed in enumerate(seeds):
+        env = gym.make("vbench/Vergence-v0")
+        env.reset(seed=seed)
+        single = []
+        for step in actions[:10]:
+            single.append(env.step(int(step[column]))[1])
+        np.testing.assert_array_equal(np.asarray(rewards)[:10, column], single)
+
+
+def test_intrinsic_reward_is_minus_the_coders_reconstruction_error() -> None:
+    small = {"bases": 32, "pursuit_steps": 4}
+    for learn in (True, False):
+        env = gym.make("vbench/Vergence-v0", reward="intrinsic",
+                       intrinsic={"params": small, "learn": learn})
+        env.reset(seed=0)
+        rewards = [env.step(5)[1] for _ in range(3)]
+        assert all(r < 0 for r in rewards)
+        coder: Any = env.unwrapped._coder  # type: ignore[attr-defined]
+        assert coder.coder.params.freeze_policy is learn
+    with pytest.raises(TypeError, match="unknown keys"):
+        gym.make("vbench/Vergence-v0", reward="intrinsic", intrinsic={"lern": True})
+    with pytest.raises(ValueError, match="intrinsic= configures"):
+        gym.make("vbench/Vergence-v0", intrinsic={"learn": False})
+
+
+def test_render_shows_both_windows() -> None:
+    env = gym.make("vbench/Vergence-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    image = env.render()
+    assert isinstance(image, np.ndarray)
+    assert image.shape == (128, 256, 3) and image.dtype == np.uint8
+
+
+def test_the_module_prefixed_id_imports_vbench_gym() -> None:
+    env = gym.make("vbench.gym:vbench/Vergence-pan2-v0")
+    assert isinstance(env.unwrapped, VergenceEnv)
