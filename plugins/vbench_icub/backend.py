@@ -163,9 +163,9 @@ class IcubBackend(Backend):
             if p.settle_s > 0:
                 time.sleep(p.settle_s)
             done += p.settle_s
-            self._vergence = self._head.wait_encoder_after(p.vergence_joint, done, p.timeout_s)
             self._frames_after = max(done, self._frames_after)
-            self._frames = self._take_pair()
+            self._frames = self._take_pair()  # by then a reading after `done` is in, too
+            self._vergence = self._head.wait_encoder_after(p.vergence_joint, done, p.timeout_s)
         except ComponentError as exc:
             self._fail(str(exc))
         return self._vergence

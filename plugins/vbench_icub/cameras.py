@@ -27,6 +27,7 @@ from vbench_icub.head import Head
 from vbench_icub.images import ImageWriter, gray_to_rgb8
 
 VERGENCE_JOINT = 5
+POLL_S = 0.001  # how often the encoders are looked at
 
 
 class StimulusServer:
@@ -117,17 +118,24 @@ class CameraFeeder:
                 raise RuntimeError(f"cannot open the camera port {name}")
             self._ports[eye] = port
             self._writers[eye] = ImageWriter(yarp, port, camera.width, camera.height)
-        self.server = StimulusServer(yarp, stimulus_port, backend, self._lock)
         self._blank = np.full((camera.height, camera.width, 3), 128, dtype=np.uint8)
+        self._warm_up()
+        self.server = StimulusServer(yarp, stimulus_port, backend, self._lock)
+
+    def _warm_up(self) -> None:
+        """Render once, so that the first stimulus does not wait for a JIT compilation."""
+        noise = np.random.default_rng(0).random((64, 64)).astype(np.float32)
+        self._backend.set_stimulus(Texture("warm-up", noise), 1.0)
+        for eye in ("left", "right"):
+            self._backend.render(eye, self._backend.camera.sensor)
 
     def stop(self) -> None:
         self._stop.set()
 
     def run(self) -> None:
-        """Publish a stereo pair for every new encoder reading, at most at ``fps``."""
-        last_stamp = -1.0
+        """Publish a stereo pair for each new encoder reading as it comes (at most ``fps``)."""
+        last_stamp, last_publish = -1.0, -1.0
         while not self._stop.is_set():
-            started = time.monotonic()
             try:
                 vergence, stamp = self.head.encoder(VERGENCE_JOINT)
             except ComponentError as exc:  # the head is gone: publish nothing, say it once
@@ -135,10 +143,12 @@ class CameraFeeder:
                 self._stop.wait(self._period)
                 continue
             shown = self.server.shown
-            if stamp > last_stamp and (shown is None or stamp >= shown.since_s):
+            now = time.monotonic()
+            if (stamp > last_stamp and now - last_publish >= self._period
+                    and (shown is None or stamp >= shown.since_s)):
                 self._publish(vergence, stamp, shown is not None)
-                last_stamp = stamp
-            self._stop.wait(max(self._period - (time.monotonic() - started), 0.001))
+                last_stamp, last_publish = stamp, now
+            self._stop.wait(POLL_S)
 
     def _publish(self, vergence: float, stamp: float, has_stimulus: bool) -> None:
         low, high = self._backend.vergence_limits
@@ -184,7 +194,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--robot", default="/icubSim")
     parser.add_argument("--backend", default="planar")
     parser.add_argument("--backend-params", default="{}", help="JSON object")
-    parser.add_argument("--fps", type=float, default=50.0)
+    parser.add_argument("--fps", type=float, default=100.0)
     parser.add_argument("--stimulus-port", default=stimulus.DEFAULT_PORT)
     args = parser.parse_args(argv)
 

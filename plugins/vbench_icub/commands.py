@@ -64,7 +64,7 @@ def _parse_param(text: str) -> tuple[str, Any]:
               help="A parameter of that backend (VALUE as JSON, else a string); repeatable.")
 @click.option("--robot", default="/icubSim", show_default=True,
               help="Port prefix: the head is ROBOT/head, the cameras ROBOT/cam/left, /right.")
-@click.option("--fps", type=click.FloatRange(min=1.0, max=500.0), default=50.0,
+@click.option("--fps", type=click.FloatRange(min=1.0, max=500.0), default=100.0,
               show_default=True, help="Highest camera frame rate.")
 @click.option("--speed", "speed_deg_s", type=click.FloatRange(min=0.0), default=50.0,
               show_default=True, help="Reference speed of every joint, deg/s (0: jumps).")

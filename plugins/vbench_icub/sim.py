@@ -38,7 +38,7 @@ class SimOptions:
     robot: str = "/icubSim"
     backend: str = "planar"
     backend_params: dict[str, Any] = field(default_factory=dict)
-    fps: float = 50.0
+    fps: float = 100.0
     speed_deg_s: float = 50.0
     stimulus_port: str = stimulus.DEFAULT_PORT
     server_ip: str = "127.0.0.1"
