@@ -24,7 +24,7 @@ from vbench.plugins import Registry
 from vbench.protocol import make_schedule, run_phase
 from vbench.textures import load_texture_set
 
-SHORT = {"protocol": {"train": {"iterations": 200}, "test": {"iterations": 100}}}
+SHORT: dict[str, Any] = {"protocol": {"train": {"iterations": 200}, "test": {"iterations": 100}}}
 
 
 def test_the_ids_are_registered_for_every_paper_insult() -> None:
@@ -78,7 +78,7 @@ def test_the_plugin_builds_the_observation_exactly_as_the_env() -> None:
                         rng.random((128, 128), dtype=np.float32))
     for kind in ("stereo", "multiscale"):
         for levels in (0, 2, 3):
-            mine = vbench.gym.Layout(kind, 128, levels, 72).observe(frame)  # type: ignore[arg-type]
+            mine = vbench.gym.Layout(kind, 128, levels, 72).observe(frame)
             theirs = observe(frame, kind, levels, 72)
             assert gym.utils.env_checker.data_equivalence(mine, theirs, exact=True)
 
@@ -192,7 +192,7 @@ def test_continuous_actions_are_clipped_once_with_a_warning_and_nan_is_rejected(
 def test_a_discrete_action_out_of_range_is_rejected() -> None:
     env = gym.make("vbench/Vergence-v0")
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="0..10"):
+    with pytest.raises(ValueError, match=r"0\.\.10"):
         env.step(11)
 
 
@@ -201,10 +201,10 @@ def test_bad_keyword_arguments_and_conditions_are_clear() -> None:
         gym.make("vbench/Vergence-v0", windw=64)
     with pytest.raises(ValueError, match="reward must be"):
         gym.make("vbench/Vergence-v0", reward="pain")
-    with pytest.raises(ScenarioError, match="backend.name"):
+    with pytest.raises(ScenarioError, match=r"backend\.name"):
         gym.make("vbench/Vergence-v0", backend={"name": "planr"})
     scenario = Path(__file__).resolve().parents[2] / "scenarios" / "classic_tilt.toml"
-    with pytest.raises(ScenarioError, match="no condition 'tilt3'.*did you mean"):
+    with pytest.raises(ScenarioError, match=r"no condition 'tilt3'.*did you mean"):
         gym.make("vbench/Vergence-v0", scenario=str(scenario), condition="tilt3")
     with pytest.raises(ScenarioError, match="choose one with condition="):
         gym.make("vbench/Vergence-v0", scenario=str(scenario))
@@ -216,8 +216,8 @@ def test_a_scenario_condition_gives_its_insult() -> None:
     scenario = Path(__file__).resolve().parents[2] / "scenarios" / "classic_tilt.toml"
     env = gym.make("vbench/Vergence-v0", scenario=str(scenario), condition="tilt6")
     inline = gym.make("vbench/Vergence-tilt6-v0", protocol={"train": {"iterations": 10_000}})
-    a, info_a = env.reset(seed=2)
-    b, info_b = inline.reset(seed=2)
+    _, info_a = env.reset(seed=2)
+    _, info_b = inline.reset(seed=2)
     # the scenario's root seed is 2013, the inline one's 0: other stimuli, same insult
     assert info_a["target_deg"] != info_b["target_deg"]
     unwrapped: Any = env.unwrapped
@@ -230,19 +230,17 @@ def test_vector_envs_give_the_rollouts_of_single_envs(mode: str) -> None:
     seeds = [0, 1, 2, 3]
     actions = np.random.default_rng(1).integers(0, 11, size=(12, 4))
     vec = gym.make_vec("vbench/Vergence-v0", num_envs=4, vectorization_mode=mode)
-    observations, infos = vec.reset(seed=seeds)
-    rewards = []
-    for step in actions:
-        observations, reward, _, _, infos = vec.step(step)
-        rewards.append(reward)
+    first, _ = vec.reset(seed=0)  # sub-env i: seed i
+    rewards = [vec.step(step)[1] for step in actions]
     vec.close()
     for column, seed in enumerate(seeds):
         env = gym.make("vbench/Vergence-v0")
-        env.reset(seed=seed)
-        single = []
-        for step in actions[:10]:
-            single.append(env.step(int(step[column]))[1])
-        np.testing.assert_array_equal(np.asarray(rewards)[:10, column], single)
+        observation, _ = env.reset(seed=seed)
+        assert np.array_equal(first[column], observation)
+        single = [env.step(int(step[column]))[1] for step in actions[:10]]
+        env.reset()  # the vector env resets a finished episode on the next step
+        single += [0.0] + [env.step(int(step[column]))[1] for step in actions[11:]]
+        np.testing.assert_array_equal(np.asarray(rewards)[:, column], single)
 
 
 def test_intrinsic_reward_is_minus_the_coders_reconstruction_error() -> None:
@@ -252,7 +250,7 @@ def test_intrinsic_reward_is_minus_the_coders_reconstruction_error() -> None:
                        intrinsic={"params": small, "learn": learn})
         env.reset(seed=0)
         rewards = [env.step(5)[1] for _ in range(3)]
-        assert all(r < 0 for r in rewards)
+        assert all(float(r) < 0 for r in rewards)
         coder: Any = env.unwrapped._coder  # type: ignore[attr-defined]
         assert coder.coder.params.freeze_policy is learn
     with pytest.raises(TypeError, match="unknown keys"):
