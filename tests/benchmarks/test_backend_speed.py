@@ -5,6 +5,9 @@ the fine 72 px central windows of both eyes (the fine one cut from the coarse re
 as the AEC does), after the eyes moved. Run with
 ``pytest tests/benchmarks/test_backend_speed.py --benchmark-enable``; goals (2 cores,
 llvmpipe with one thread): mujoco >= 500 / s, pybullet >= 100 / s. No wall-clock assert.
+On a busy machine add ``--benchmark-timer=time.process_time``: the process' CPU time
+(llvmpipe's threads included) is what the backend would take alone. The means include
+the first sight of each texture (planar's pyramids, pybullet's texture loads).
 """
 
 from __future__ import annotations
