@@ -14,7 +14,7 @@ Besides this module a plugin may use the helpers of :mod:`vbench.imaging` and
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, Protocol, TypeVar
@@ -345,10 +345,12 @@ class Executor(ABC):
     in_process: bool = False
 
     @abstractmethod
-    def run(self, jobs: Sequence[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
+    def run(self, jobs: Iterable[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
             on_outcome: Callable[[JobOutcome], None], on_progress: ProgressSink) -> None:
         """Call ``run_job`` for every job; report each outcome exactly once, and progress.
 
+        Take a job from ``jobs`` only when a worker is free to run it: taking it claims it
+        in the results store (several runs of one scenario split its jobs that way).
         ``on_outcome`` is called in the caller's process. On KeyboardInterrupt, stop
         promptly, hand back what had finished, and re-raise.
         """

@@ -4,15 +4,21 @@ A run row holds the job's identity (its key: a hash of the resolved config), the
 full config, the versions of every plugin, the git revision, status (finished or
 failed), metrics and timing; series (zlib-compressed arrays) and artifacts (files)
 hang off it. Every write commits at once, so a crash loses no finished run. A job
-has a row once it has ended; two runs of one scenario on one database at the same time
-both run its unfinished jobs (the later result replaces the earlier).
+has a row once it has ended.
+
+A job about to run is first claimed (table ``claims``: the claiming process's host and
+pid, and a heartbeat it renews), so several ``vbench run`` processes on one database
+split the work and run no job twice; a claim whose process is gone (dead pid on this
+host, or a heartbeat older than :data:`STALE_AFTER_S`) is taken over.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import socket
 import sqlite3
+import time
 import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -27,6 +33,10 @@ from vbench.jobs import JobResult, JobSpec, Provenance
 from vbench.schema import ProtocolConfig
 
 SCHEMA_VERSION = 2
+#: A claim whose heartbeat is older than this (seconds) belongs to a process presumed gone.
+STALE_AFTER_S = 90.0
+#: How long a write waits for another process's transaction (seconds).
+LOCK_TIMEOUT_S = 60.0
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS runs (
@@ -60,6 +70,13 @@ CREATE TABLE IF NOT EXISTS series (
     length INTEGER NOT NULL,
     data BLOB NOT NULL,
     PRIMARY KEY (run_id, name)
+);
+CREATE TABLE IF NOT EXISTS claims (
+    job_key TEXT PRIMARY KEY,
+    host TEXT NOT NULL,
+    pid INTEGER NOT NULL,
+    claimed_at TEXT NOT NULL,
+    heartbeat REAL NOT NULL
 );
 CREATE TABLE IF NOT EXISTS artifacts (
     run_id INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
@@ -106,6 +123,21 @@ def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds")
 
 
+def _gone(host: str, pid: int, heartbeat: float, now: float) -> bool:
+    """Whether a claim's process is gone: dead on this host, or silent too long."""
+    if now - heartbeat > STALE_AFTER_S:
+        return True
+    if host != socket.gethostname():
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:
+        return False
+    return False
+
+
 class ResultStore:
     """Reads and writes runs in one SQLite database file."""
 
@@ -113,7 +145,7 @@ class ResultStore:
         self.path = Path(path)
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._db = sqlite3.connect(self.path)
+            self._db = sqlite3.connect(self.path, timeout=LOCK_TIMEOUT_S)
         except (sqlite3.DatabaseError, OSError) as exc:
             raise VbenchError(f"{self.path}: cannot open results database ({exc})") from None
         try:
@@ -157,6 +189,51 @@ class ResultStore:
         rows = self._db.execute("SELECT job_key FROM runs WHERE status = 'finished'")
         return {key for (key,) in rows}
 
+    # --- claims ------------------------------------------------------------------------
+
+    def claim(self, job_key: str) -> bool:
+        """Claim an unfinished job for this process; False if it is finished, or claimed by
+        a process that is alive."""
+        host, pid, now = socket.gethostname(), os.getpid(), time.time()
+        self._db.execute("BEGIN IMMEDIATE")
+        try:
+            done = self._db.execute("SELECT 1 FROM runs WHERE job_key = ? AND status = "
+                                    "'finished'", (job_key,)).fetchone()
+            held = self._db.execute("SELECT host, pid, heartbeat FROM claims WHERE job_key = "
+                                    "?", (job_key,)).fetchone()
+            free = done is None and (held is None or (held[0], held[1]) == (host, pid)
+                                     or _gone(held[0], held[1], held[2], now))
+            if free:
+                self._db.execute("INSERT INTO claims VALUES (?, ?, ?, ?, ?) ON CONFLICT "
+                                 "(job_key) DO UPDATE SET host = excluded.host, pid = "
+                                 "excluded.pid, claimed_at = excluded.claimed_at, heartbeat "
+                                 "= excluded.heartbeat", (job_key, host, pid, _now(), now))
+            self._db.execute("COMMIT")
+        except BaseException:
+            self._db.execute("ROLLBACK")
+            raise
+        return free
+
+    def renew(self, job_keys: list[str]) -> None:
+        """Renew this process's claims on ``job_keys`` (the heartbeat)."""
+        with self._db:
+            self._db.executemany("UPDATE claims SET heartbeat = ? WHERE job_key = ? AND host "
+                                 "= ? AND pid = ?", [(time.time(), key, socket.gethostname(),
+                                                      os.getpid()) for key in job_keys])
+
+    def release(self, job_keys: list[str]) -> None:
+        """Drop this process's claims on ``job_keys`` (jobs it will not finish)."""
+        with self._db:
+            self._db.executemany("DELETE FROM claims WHERE job_key = ? AND host = ? AND pid "
+                                 "= ?", [(key, socket.gethostname(), os.getpid())
+                                         for key in job_keys])
+
+    def claims(self) -> list[tuple[str, str, int, float]]:
+        """(job key, host, pid, heartbeat) of every claim."""
+        return [(str(key), str(host), int(pid), float(beat)) for key, host, pid, beat in
+                self._db.execute("SELECT job_key, host, pid, heartbeat FROM claims ORDER BY "
+                                 "job_key")]
+
     def _upsert(self, job: JobSpec, provenance: Provenance, **columns: Any) -> int:
         values = {
             "job_key": job.key, "scenario": job.scenario,
@@ -185,6 +262,7 @@ class ResultStore:
                 finished_at=_now(), duration_s=result.duration_s)
             self._db.execute("DELETE FROM series WHERE run_id = ?", (run_id,))
             self._db.execute("DELETE FROM artifacts WHERE run_id = ?", (run_id,))
+            self._db.execute("DELETE FROM claims WHERE job_key = ?", (job.key,))
             self._db.executemany(
                 "INSERT INTO series VALUES (?, ?, ?, ?, ?)",
                 [(run_id, name, str(array.dtype), int(array.size),
@@ -204,6 +282,7 @@ class ResultStore:
                                   duration_s=None)
             self._db.execute("DELETE FROM series WHERE run_id = ?", (run_id,))
             self._db.execute("DELETE FROM artifacts WHERE run_id = ?", (run_id,))
+            self._db.execute("DELETE FROM claims WHERE job_key = ?", (job.key,))
 
     # --- reading ---------------------------------------------------------------------
 

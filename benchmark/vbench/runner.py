@@ -9,22 +9,14 @@ from __future__ import annotations
 import contextlib
 import functools
 import signal
+import sqlite3
 import subprocess
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 from rich.console import Console
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TaskID,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
 
 import vbench
 from vbench.api import Executor, ExecutorContext, JobOutcome, Params
@@ -32,10 +24,13 @@ from vbench.errors import ComponentError
 from vbench.execution import execute
 from vbench.jobs import JobResult, JobSpec, Provenance
 from vbench.plugins import Registry
+from vbench.progress import progress_view
 from vbench.results import ResultStore
 from vbench.scenario import Scenario
 
 HEADLINE_METRICS = ("ame_final", "tail_median", "test_median")
+#: How often a run renews its claims on the jobs in flight, seconds.
+HEARTBEAT_S = 15.0
 
 
 @dataclass
@@ -46,6 +41,7 @@ class RunSummary:
     skipped: int
     finished: int = 0
     failed: int = 0
+    elsewhere: int = 0  # claimed by another process running the same scenario
 
     @property
     def ok(self) -> bool:
@@ -74,41 +70,54 @@ def artifact_directory(store: ResultStore, job: JobSpec) -> Path:
             / f"seed{job.seed.index}")
 
 
-class _ProgressView:
-    """Rich progress bars: one for the jobs, one per running job."""
+class _Claims:
+    """The jobs to run, claimed in the store one by one as the executor takes them; a thread
+    renews the claims of the jobs in flight. Jobs another live process claimed, or finished
+    meanwhile, are passed over."""
 
-    def __init__(self, console: Console, total: int, enabled: bool) -> None:
-        self.progress = Progress(
-            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-            TimeElapsedColumn(), TimeRemainingColumn(), console=console,
-            disable=not enabled, transient=True)
-        self.overall = self.progress.add_task("jobs", total=total)
-        self.tasks: dict[str, TaskID] = {}
-        self.titles: dict[str, str] = {}
-        self.finished: set[str] = set()
+    def __init__(self, store: ResultStore, jobs: list[JobSpec],
+                 on_taken: Callable[[JobSpec], None]) -> None:
+        self.store, self.jobs, self.on_taken = store, jobs, on_taken
+        self.held: set[str] = set()
+        self.taken_elsewhere = 0
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._beat = threading.Thread(target=self._renew, daemon=True)
 
-    def __enter__(self) -> _ProgressView:
-        self.progress.__enter__()
+    def __iter__(self) -> Iterator[JobSpec]:
+        for job in self.jobs:
+            if self.store.claim(job.key):
+                with self._lock:
+                    self.held.add(job.key)
+                yield job
+            else:
+                self.taken_elsewhere += 1
+                self.on_taken(job)
+
+    def done(self, key: str) -> None:
+        with self._lock:
+            self.held.discard(key)
+
+    def __enter__(self) -> _Claims:
+        self._beat.start()
         return self
 
     def __exit__(self, *exc: object) -> None:
-        self.progress.__exit__(None, None, None)
+        self._stop.set()
+        self._beat.join(timeout=10)
+        with self._lock:
+            left = sorted(self.held)
+        if left:
+            self.store.release(left)  # interrupted: others may take them now
 
-    def update(self, key: str, phase: str, done: int, total: int) -> None:
-        if key in self.finished:
-            return  # a late message from a job already done
-        description = f"  {self.titles.get(key, key)}: {phase}"
-        task = self.tasks.get(key)
-        if task is None:
-            task = self.tasks[key] = self.progress.add_task(description, total=total)
-        self.progress.update(task, description=description, completed=done, total=total)
-
-    def finish(self, key: str) -> None:
-        self.finished.add(key)
-        task = self.tasks.pop(key, None)
-        if task is not None:
-            self.progress.remove_task(task)
-        self.progress.advance(self.overall)
+    def _renew(self) -> None:
+        with ResultStore(self.store.path) as own:  # a connection of this thread's own
+            while not self._stop.wait(HEARTBEAT_S):
+                with self._lock:
+                    keys = sorted(self.held)
+                if keys:
+                    with contextlib.suppress(sqlite3.Error):
+                        own.renew(keys)
 
 
 @contextlib.contextmanager
@@ -175,12 +184,14 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
     provenance = Provenance(scenario.path, git_revision())
     by_key = {job.key: job for job in todo}
 
-    with _ProgressView(console, len(todo), show_progress and console.is_terminal) as view:
-        view.titles = {job.key: job.title for job in todo}
+    titles = {job.key: job.title for job in todo}
+    with progress_view(console, len(todo), titles, show_progress) as view, \
+            _Claims(store, todo, lambda job: view.finish(job.key)) as claims:
 
         def on_outcome(outcome: JobOutcome) -> None:
             job = by_key[outcome.key]
             view.finish(job.key)
+            claims.done(job.key)
             with deferred_interrupts():
                 if outcome.error is None and isinstance(outcome.result, JobResult):
                     _store_result(store, job, outcome.result, provenance, console)
@@ -193,7 +204,8 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
                     summary.failed += 1
                     console.print(f"[red]failed[/] {job.title}: {outcome.error}")
 
-        runner.run(todo, run_job, on_outcome, view.update)
+        runner.run(claims, run_job, on_outcome, view.update)
+    summary.elsewhere = claims.taken_elsewhere
     return summary
 
 

@@ -175,3 +175,17 @@ def test_landscape_probes_stored_controllers(tmp_path: Path,
     assert main(["landscape", "--db", db, "--controller", "random"]) == 2
     assert "reports anything to probe" in capsys.readouterr().err
     assert main(["landscape", "--db", str(tmp_path / "none.db")]) == 2
+
+
+def test_a_run_into_a_log_prints_plain_progress_lines(tmp_path: Path) -> None:
+    """With stderr redirected (CI, nohup, a file) no bars, but a line per job phase."""
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-m", "vbench", "run",
+                             str(SCENARIOS / "smoke.toml"), "--db", str(tmp_path / "r.db")],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert "started default / random / seed 0: train (" in result.stderr
+    assert "started default / random / seed 0: test (" in result.stderr
+    assert "\x1b[" not in result.stderr  # no terminal control sequences in a log

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -265,7 +265,7 @@ class Sloppy(Executor):
     def __init__(self, mode: str) -> None:
         self.mode = mode
 
-    def run(self, jobs: Sequence[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
+    def run(self, jobs: Iterable[JobT], run_job: Callable[[JobT, JobReporter], JobOutcome],
             on_outcome: Callable[[JobOutcome], None], on_progress: ProgressSink) -> None:
         for index, job in enumerate(jobs):
             if self.mode == "drops" and index == 0:

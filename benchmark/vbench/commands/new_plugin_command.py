@@ -6,7 +6,8 @@ from pathlib import Path
 
 import click
 
-from vbench.scaffold import KINDS, new_plugin as write_plugin
+from vbench.scaffold import KINDS
+from vbench.scaffold import new_plugin as write_plugin
 
 
 @click.command("new-plugin")

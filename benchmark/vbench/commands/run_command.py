@@ -44,8 +44,10 @@ def run(scenario_file: str, overrides: tuple[str, ...], workers: int, executor: 
     except KeyboardInterrupt:
         raise Interrupted("finished jobs are stored; run the same command again to "
                           "resume") from None
+    elsewhere = (f", {summary.elsewhere} run by another process at the same time"
+                 if summary.elsewhere else "")
     console.print(f"{summary.finished} finished, {summary.failed} failed, "
-                  f"{summary.skipped} skipped (already finished); results in {db}")
+                  f"{summary.skipped} skipped (already finished){elsewhere}; results in {db}")
     if not summary.ok:
         raise RunFailed(f"{summary.failed} job(s) failed; see `vbench results --db {db} "
                         f"--status failed`; rerun to retry them")
