@@ -282,6 +282,18 @@ class MujocoBackend(Backend):
         mj.mj_camlight(self._model, data)
         self._posed = True
 
+    def eye_pose(self, eye: Eye) -> tuple[np.ndarray, np.ndarray]:
+        """The eye camera's camera-to-world rotation (CV axes: x right, y down, z along the
+        optical axis) and centre, as MuJoCo's kinematics put it (planar's ``eye_pose``)."""
+        if self._model is None:
+            raise ComponentError("mujoco: eye_pose called before set_stimulus")
+        if not self._posed:
+            self._pose()
+        camera_id = self._camera_ids[eye]
+        frame = np.asarray(self._data.cam_xmat[camera_id], dtype=float).reshape(3, 3)
+        rotation: np.ndarray = frame @ np.diag([1.0, -1.0, -1.0])  # MuJoCo: y up, looks -z
+        return rotation, np.array(self._data.cam_xpos[camera_id], dtype=float)
+
     # --- rendering -----------------------------------------------------------------
 
     def render(self, eye: Eye, box: Box) -> np.ndarray:

@@ -293,22 +293,29 @@ class PybulletBackend(Backend):
     def depth_m(self) -> float:
         return self._depth
 
+    def eye_pose(self, eye: Eye) -> tuple[np.ndarray, np.ndarray]:
+        """The eye camera's camera-to-world rotation (CV axes: x right, y down, z along the
+        optical axis) and centre, from the eye link's pose after setting the joints
+        (planar's ``eye_pose``)."""
+        self._check_open()
+        pb, client = self._pb, self._client
+        if not self._views:
+            pb.resetJointState(self._robot, self._joints[self.head.tilt.name], 0.0,
+                               physicsClientId=client)
+            for side, joint in self.head.pan_joints.items():
+                angle = math.radians(self.head.pan_for_vergence(self._vergence, side))
+                pb.resetJointState(self._robot, self._joints[joint.name], angle,
+                                   physicsClientId=client)
+        state = pb.getLinkState(self._robot, self._links[EYE_LINKS[eye]],
+                                computeForwardKinematics=True, physicsClientId=client)
+        rotation = np.array(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        return rotation, np.asarray(state[4], dtype=float)
+
     def _view(self, eye: Eye) -> list[float]:
-        """The eye's view matrix, from the eye link's pose after setting the joints."""
+        """The eye's view matrix (cached until the eyes move)."""
         view = self._views.get(eye)
         if view is None:
-            pb, client = self._pb, self._client
-            if not self._views:
-                pb.resetJointState(self._robot, self._joints[self.head.tilt.name], 0.0,
-                                   physicsClientId=client)
-                for side, joint in self.head.pan_joints.items():
-                    angle = math.radians(self.head.pan_for_vergence(self._vergence, side))
-                    pb.resetJointState(self._robot, self._joints[joint.name], angle,
-                                       physicsClientId=client)
-            state = pb.getLinkState(self._robot, self._links[EYE_LINKS[eye]],
-                                    computeForwardKinematics=True, physicsClientId=client)
-            rotation = np.array(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
-            view = self._views[eye] = view_matrix(rotation, np.asarray(state[4]))
+            view = self._views[eye] = view_matrix(*self.eye_pose(eye))
         return view
 
     # --- rendering -----------------------------------------------------------------

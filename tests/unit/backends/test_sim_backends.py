@@ -240,3 +240,20 @@ def test_both_eyes_in_one_pass_match_one_eye_at_a_time(registry: Registry,
     finally:
         backend.close()
         single.close()
+
+
+def test_the_simulators_put_the_eyes_where_planar_does(simulator: Backend, registry: Registry,
+                                                        natural: TextureSet) -> None:
+    """The kinematic chain loaded from the head model (URDF / MJCF) poses each camera as
+    planar's closed form: centre at (-+b/2, 0, 0), turned inward by alpha / 2."""
+    planar = build(registry, "planar")
+    simulator.set_stimulus(natural.textures[0], 1.0)
+    planar.set_stimulus(natural.textures[0], 1.0)
+    for vergence in (0.0, 3.7, 12.0, 20.0):
+        simulator.set_vergence(vergence)
+        planar.set_vergence(vergence)
+        for eye in ("left", "right"):
+            rotation, centre = simulator.eye_pose(eye)  # type: ignore[attr-defined]
+            expected_rotation, expected_centre = planar.eye_pose(eye)  # type: ignore[attr-defined]
+            np.testing.assert_allclose(rotation, expected_rotation, atol=1e-6)
+            np.testing.assert_allclose(centre, expected_centre, atol=1e-7)
