@@ -107,6 +107,7 @@ class RunRow:
     error: str | None
     duration_s: float | None
     finished_at: str | None
+    traceback: str | None = None
 
     @property
     def protocol(self) -> ProtocolConfig:
@@ -289,7 +290,7 @@ class ResultStore:
     def runs(self, scenario: str | None = None, status: str | None = None) -> list[RunRow]:
         query = ("SELECT id, job_key, scenario, condition_id, controller, backend, seed_index, "
                  "status, metrics_json, config_json, versions_json, timing_json, git_revision, "
-                 "error, duration_s, finished_at FROM runs")
+                 "error, duration_s, finished_at, traceback FROM runs")
         clauses, args = [], []
         if scenario is not None:
             clauses.append("scenario = ?")
@@ -303,8 +304,28 @@ class ResultStore:
         return [RunRow(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7],
                        json.loads(row[8] or "{}"), json.loads(row[9]),
                        json.loads(row[10] or "{}"), json.loads(row[11] or "{}"), row[12],
-                       row[13], row[14], row[15])
+                       row[13], row[14], row[15], row[16])
                 for row in self._db.execute(query, args)]
+
+    def scenarios(self) -> list[str]:
+        """The names of the scenarios with stored runs."""
+        return [name for (name,) in self._db.execute(
+            "SELECT DISTINCT scenario FROM runs ORDER BY scenario")]
+
+    def find(self, reference: str) -> RunRow:
+        """The run with this id, job key, or unique job-key prefix (6 characters or more)."""
+        runs = self.runs()
+        if reference.isdigit():
+            found = [run for run in runs if run.id == int(reference)]
+        elif len(reference) >= 6:
+            found = [run for run in runs if run.job_key.startswith(reference)]
+        else:
+            raise VbenchError(f"{reference!r}: give a run id or at least 6 characters of a job "
+                              f"key (`vbench results --format json` lists them)")
+        if len(found) != 1:
+            raise VbenchError(f"{self.path}: {'no' if not found else len(found)} run(s) match "
+                              f"{reference!r}" + ("; give more of the key" if found else ""))
+        return found[0]
 
     def series_names(self, run_id: int) -> list[str]:
         rows = self._db.execute("SELECT name FROM series WHERE run_id = ? ORDER BY name",

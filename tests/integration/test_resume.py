@@ -127,6 +127,19 @@ def test_a_crashing_job_fails_alone_and_is_retried_on_rerun(
         (failed,) = store.runs(status="failed")
         assert "flaky controller crashed" in (failed.error or "")
         assert len(store.runs(status="finished")) == 2
+    assert main(["results", "--db", str(db), "--status", "failed"]) == 0
+    table = capsys.readouterr()
+    assert "error" in table.out and "RuntimeError: flaky controller crashed" in table.out
+    assert "vbench results --show" in table.err
+    assert main(["results", "--db", str(db), "--show", failed.job_key[:8]]) == 0
+    shown = capsys.readouterr().out
+    assert shown.startswith(f"run {failed.id}: resume / default / flaky / seed 1: failed")
+    assert "configuration:" in shown and '"label": "flaky"' in shown
+    assert "Traceback (most recent call last)" in shown and "in act" in shown
+    assert main(["results", "--db", str(db), "--show", "no-such-key"]) == 2
+    assert "no run(s) match 'no-such-key'" in capsys.readouterr().err
+    assert main(["results", "--db", str(db), "--scenario", "nosuch"]) == 2
+    assert "no scenario named 'nosuch' (scenarios there: resume)" in capsys.readouterr().err
     before = finished(db)
     Flaky.broken = False
     try:

@@ -36,12 +36,23 @@ def row_dict(run: RunRow, metric_names: tuple[str, ...] = METRICS) -> dict[str, 
               default="table", show_default=True)
 @click.option("--scenario", default=None, help="Only this scenario.")
 @click.option("--status", type=click.Choice(["finished", "failed"]), default=None)
-def results(db: str, output: str, scenario: str | None, status: str | None) -> int:
+@click.option("--show", "show", default=None, metavar="RUN",
+              help="Print one run in full (configuration, metrics, versions, the traceback of "
+                   "a failure): its id or job key (a prefix of 6 or more characters).")
+def results(db: str, output: str, scenario: str | None, status: str | None,
+            show: str | None) -> int:
     """Print one row per stored run (metrics such as ame_final and test_median)."""
     if not Path(db).exists():
         raise VbenchError(f"{db}: no results database (run a scenario first, or pass --db)")
     with ResultStore(db) as store:
+        if show is not None:
+            _show(store.find(show))
+            return 0
         runs = store.runs(scenario=scenario, status=status)
+        if scenario is not None and not runs and scenario not in store.scenarios():
+            known = ", ".join(store.scenarios()) or "none"
+            raise VbenchError(f"{db}: no scenario named {scenario!r} (scenarios there: "
+                              f"{known})")
     if output == "json":
         rows = [dict(row_dict(run), metrics=run.metrics, error=run.error,
                      git_revision=run.git_revision, versions=run.versions,
@@ -61,11 +72,39 @@ def results(db: str, output: str, scenario: str | None, status: str | None) -> i
 
 def _print_table(runs: list[RunRow]) -> None:
     table = Table(title=f"{len(runs)} run(s)")
-    for column in (*COLUMNS, *METRICS):
+    errors = any(run.error for run in runs)
+    for column in (*COLUMNS, *METRICS, *(("error",) if errors else ())):
         table.add_column(column, justify="right" if column in METRICS else "left")
     for run in runs:
         row = row_dict(run)
         cells = [str(row[c]) for c in COLUMNS]
         cells += ["" if row[m] is None else f"{row[m]:.3f}" for m in METRICS]
+        if errors:
+            first = (run.error or "").splitlines()[0] if run.error else ""
+            cells.append(first if len(first) <= 70 else first[:67] + "...")
         table.add_row(*cells)
-    Console(width=200).print(table)
+    Console(width=240).print(table)
+    if errors:
+        Console(stderr=True).print("the whole error of a run: vbench results --show ID",
+                                   highlight=False)
+
+
+def _show(run: RunRow) -> None:
+    """One run in full, as plain text."""
+    lines = [f"run {run.id}: {run.scenario} / {run.condition} / {run.controller} / seed "
+             f"{run.seed_index}: {run.status}",
+             f"job key {run.job_key}; backend {run.backend}; git revision "
+             f"{run.git_revision or 'unknown'}; ended {run.finished_at or '?'}"
+             + (f" after {run.duration_s:.1f} s" if run.duration_s is not None else ""),
+             "", "configuration:", json.dumps(run.config, indent=2, sort_keys=True)]
+    if run.metrics:
+        lines += ["", "metrics:"] + [f"  {name} = {value:.6g}" for name, value in
+                                     sorted(run.metrics.items())]
+    if run.versions:
+        lines += ["", "versions: " + ", ".join(f"{k} {v}" for k, v in
+                                              sorted(run.versions.items()))]
+    if run.error:
+        lines += ["", f"error: {run.error}"]
+    if run.traceback:
+        lines += ["", run.traceback.rstrip()]
+    click.echo("\n".join(lines))
