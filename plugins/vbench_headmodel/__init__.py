@@ -102,6 +102,20 @@ class HeadModel:
         """The pan angle (deg) of ``eye`` at vergence ``vergence_deg`` and version 0."""
         return vergence_deg / 2.0 if eye == "left" else -vergence_deg / 2.0
 
+    def eye_pose(self, eye: str, tilt_deg: float, pan_deg: float
+                 ) -> tuple[tuple[tuple[float, ...], ...], tuple[float, float, float]]:
+        """The eye camera's camera-to-head rotation (rows) and centre in closed form:
+        R = R_x(tilt) R_y(pan) (the tilt carries the pan axes), C = R_x(tilt) offset."""
+        t, p = math.radians(tilt_deg), math.radians(pan_deg)
+        ct, st, cp, sp = math.cos(t), math.sin(t), math.cos(p), math.sin(p)
+        tilt = ((1.0, 0.0, 0.0), (0.0, ct, -st), (0.0, st, ct))
+        pan = ((cp, 0.0, sp), (0.0, 1.0, 0.0), (-sp, 0.0, cp))
+        rotation = tuple(tuple(sum(tilt[i][k] * pan[k][j] for k in range(3)) for j in range(3))
+                         for i in range(3))
+        offset = self.eye_offset(eye)
+        centre = tuple(sum(tilt[i][k] * offset[k] for k in range(3)) for i in range(3))
+        return rotation, (centre[0], centre[1], centre[2])
+
     def vergence_limits_deg(self) -> tuple[float, float]:
         """The vergence range the pan joints allow (each eye turns by half of it)."""
         lower = max(2.0 * self.left_pan.lower_deg, -2.0 * self.right_pan.upper_deg)

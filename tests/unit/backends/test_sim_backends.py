@@ -257,3 +257,40 @@ def test_the_simulators_put_the_eyes_where_planar_does(simulator: Backend, regis
             expected_rotation, expected_centre = planar.eye_pose(eye)  # type: ignore[attr-defined]
             np.testing.assert_allclose(rotation, expected_rotation, atol=1e-6)
             np.testing.assert_allclose(centre, expected_centre, atol=1e-7)
+
+
+@pytest.mark.parametrize("name", ["mujoco", "pybullet"])
+def test_the_tilt_carries_the_pan_axes_in_both_simulators(registry: Registry,
+                                                          natural: TextureSet,
+                                                          name: str) -> None:
+    """The joints' order and axes as each simulator loads them (from the one head model):
+    eyes_tilt about x first, then each eye's pan, the optical centres on the tilt axis."""
+    backend = build(registry, name)
+    head = HeadModel()
+    try:
+        backend.set_stimulus(natural.textures[0], 1.0)
+        for tilt, left, right in ((10.0, 5.0, -3.0), (-30.0, -20.0, 40.0), (14.0, 0.0, 0.0)):
+            pans = {"left": left, "right": right}
+            for eye in ("left", "right"):
+                joint = head.pan_joints[eye].name
+                if name == "mujoco":
+                    mj, data = backend._mj, backend._data  # type: ignore[attr-defined]
+                    data.qpos[backend._qpos["eyes_tilt"]] = math.radians(tilt)  # type: ignore[attr-defined]
+                    data.qpos[backend._qpos[joint]] = math.radians(pans[eye])  # type: ignore[attr-defined]
+                    mj.mj_kinematics(backend._model, data)  # type: ignore[attr-defined]
+                    mj.mj_camlight(backend._model, data)  # type: ignore[attr-defined]
+                    backend._posed = True  # type: ignore[attr-defined]
+                else:
+                    pb, robot = backend._pb, backend._robot  # type: ignore[attr-defined]
+                    client, joints = backend._client, backend._joints  # type: ignore[attr-defined]
+                    pb.resetJointState(robot, joints["eyes_tilt"], math.radians(tilt),
+                                       physicsClientId=client)
+                    pb.resetJointState(robot, joints[joint], math.radians(pans[eye]),
+                                       physicsClientId=client)
+                    backend._views = {"cached": []}  # type: ignore[attr-defined]  # keep joints
+                rotation, centre = backend.eye_pose(eye)  # type: ignore[attr-defined]
+                expected_rotation, expected_centre = head.eye_pose(eye, tilt, pans[eye])
+                np.testing.assert_allclose(rotation, expected_rotation, atol=1e-6)
+                np.testing.assert_allclose(centre, expected_centre, atol=1e-7)
+    finally:
+        backend.close()
