@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 from vbench.api import Backend, BackendContext, Box, TextureSet
-from vbench.observation import Eyes, ScheduledPerturbation
 from vbench.plugins import Registry
+from vbench.testing import Viewer
 from vbench_perturbations import CameraRotation
 
 COARSE, FINE = 128, 72
@@ -39,8 +39,7 @@ def backend(request: pytest.FixtureRequest, registry: Registry) -> Iterator[Back
 
 def observe_loop(backend: Backend, natural: TextureSet,
                  perturbations: tuple[CameraRotation, ...] = ()) -> Callable[[], None]:
-    eyes = Eyes(backend, [ScheduledPerturbation("p", p) for p in perturbations],
-                (COARSE, COARSE))
+    eyes = Viewer(backend, (COARSE, COARSE), perturbations)
     inner = Box((COARSE - FINE) // 2, (COARSE - FINE) // 2, FINE, FINE)
     window = Box(0, 0, COARSE, COARSE)
     rng = np.random.default_rng(0)

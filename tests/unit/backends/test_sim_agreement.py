@@ -1,6 +1,7 @@
 """mujoco and pybullet see what planar sees: the central disparity agrees to a fraction of
 a pixel, for every natural texture, at 0.5 / 1 / 2 m and at alpha* and alpha* +- 1 deg,
-with and without the right camera's insults (applied by the core through Eyes)."""
+with and without the right camera's insults (applied as the protocol does, through
+vbench.testing.Viewer: the core's Eyes)."""
 
 from __future__ import annotations
 
@@ -12,8 +13,8 @@ from simulators import SIMULATORS, build, simulator_fixture
 from support import measure_shift, ncc
 
 from vbench.api import Backend, Perturbation, TextureSet
-from vbench.observation import Eyes, ScheduledPerturbation
 from vbench.plugins import Registry
+from vbench.testing import Viewer
 from vbench_perturbations import CameraRotation
 
 DEPTHS = (0.5, 1.0, 2.0)
@@ -52,9 +53,8 @@ def residuals(simulator: Backend, planar: Backend,
               perturbations: tuple[Perturbation, ...] = ()) -> tuple[float, float, float]:
     """(left vs planar's left, right vs planar's right, disparity minus planar's), px,
     of the central window as the controller sees it."""
-    scheduled = [ScheduledPerturbation("p", p) for p in perturbations]
-    frame = Eyes(simulator, scheduled, WINDOW).observe()
-    reference = Eyes(planar, scheduled, WINDOW).observe()
+    frame = Viewer(simulator, WINDOW, perturbations).observe()
+    reference = Viewer(planar, WINDOW, perturbations).observe()
     left, left_peak = measure_shift(reference.left, frame.left)
     right, right_peak = measure_shift(reference.right, frame.right)
     assert min(left_peak, right_peak) > 0.75
@@ -98,10 +98,10 @@ def test_central_disparity_agrees_under_the_insults(simulator: Backend, planar: 
     name = type(simulator).__name__.removesuffix("Backend").lower()
     rotation = CameraRotation(planar.camera, **insult)
     worst = np.zeros(3)
-    eyes = Eyes(planar, [ScheduledPerturbation("p", rotation)], WINDOW)
+    eyes = Viewer(planar, WINDOW, (rotation,))
     for index, depth in ((3, 0.5), (8, 1.0), (12, 2.0)):
         pose((planar,), index, natural, depth)
-        target = eyes.target_vergence_deg()[0]  # nulls the disparity through the insult
+        target = eyes.target_vergence_deg()  # nulls the disparity through the insult
         for offset in OFFSETS_DEG:
             pose((simulator, planar), index, natural, depth, vergence=target, offset=offset)
             errors = np.abs(residuals(simulator, planar, (rotation,)))
