@@ -22,6 +22,23 @@ def parse_value(text: str) -> Any:
         return text
 
 
+def split_key(key: str) -> list[str]:
+    """A dotted key's segments; TOML quoting keeps dots inside one
+    (``sweep."perturbations.0.params.angle"`` has two segments)."""
+    if '"' not in key and "'" not in key:
+        return key.split(".")
+    try:
+        node: Any = tomllib.loads(f"{key} = 0")
+    except tomllib.TOMLDecodeError:
+        raise ScenarioError(f"{key}: not a valid dotted key (quote a segment that holds dots "
+                            f"with double quotes)") from None
+    segments = []
+    while isinstance(node, dict):
+        ((segment, node),) = node.items()
+        segments.append(segment)
+    return segments
+
+
 def parse_assignment(text: str, option: str = "--set") -> tuple[str, Any]:
     """``"a.b=1"`` -> ``("a.b", 1)``."""
     key, sep, value = text.partition("=")
@@ -62,7 +79,7 @@ def _list_index(items: list[Any], segment: str, path: str) -> int:
 
 def set_dotted(document: dict[str, Any], key: str, value: Any) -> None:
     """Set ``key`` in ``document`` in place, creating missing tables on the way."""
-    segments = key.split(".")
+    segments = split_key(key)
     if any(not segment for segment in segments):
         raise ScenarioError(f"{key}: empty segment in dotted key")
     node: Any = document

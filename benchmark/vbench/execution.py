@@ -148,6 +148,7 @@ def run_job(job: JobSpec, reporter: JobReporter | None = None,
                               training=True, progress=progress("train"))
             train_seconds = time.perf_counter() - train_started
             metrics.update(_train_metrics(train, train_config))
+            metrics.update(_action_metrics("train", train))
             timing = {"train_s": train_seconds, "train_iterations_per_s":
                       train_config.iterations / max(train_seconds, 1e-9)}
             series.update(_series("train", train))
@@ -160,6 +161,7 @@ def run_job(job: JobSpec, reporter: JobReporter | None = None,
             metrics.update(evaluation_metrics(test.errors, test_config.stimulus_period))
             metrics["test_median_raw"] = evaluation_metrics(
                 test.raw_errors, test_config.stimulus_period)["test_median"]
+            metrics.update(_action_metrics("test", test))
             series.update(_series("test", test))
         metrics.update(learned_metrics(controller))
         artifacts = _artifacts(controller)
@@ -176,6 +178,15 @@ def _train_metrics(record: PhaseRecord, config: TrainConfig) -> dict[str, float]
                            config.tail_stimuli)
     metrics["ame_final_raw"] = raw["ame_final"]
     return metrics
+
+
+def _action_metrics(phase: str, record: PhaseRecord) -> dict[str, float]:
+    """How often the controller's commands were clipped, and how absurd the worst was."""
+    out = {f"{phase}_clipped_actions": float(record.clipped)}
+    if record.beyond_range:
+        out[f"{phase}_actions_beyond_range"] = float(record.beyond_range)
+        out[f"{phase}_largest_change_deg"] = record.largest_change_deg
+    return out
 
 
 def _series(phase: str, record: PhaseRecord) -> dict[str, np.ndarray]:

@@ -53,11 +53,16 @@ def make_schedule(config: PhaseConfig, texture_count: int,
 
 @dataclass
 class PhaseRecord:
-    """Per-iteration series of a phase (float32)."""
+    """Per-iteration series of a phase (float32), and how often the vergence a controller
+    asked for lay outside the backend's limits (clipped), or its change was wider than the
+    whole range (a controller out of its mind: 1e6 deg)."""
 
     errors: np.ndarray
     raw_errors: np.ndarray
     diagnostics: dict[str, np.ndarray] = field(default_factory=dict)
+    clipped: int = 0
+    beyond_range: int = 0
+    largest_change_deg: float = 0.0
 
 
 def run_phase(backend: Backend, eyes: Eyes, controller: Controller, textures: TextureSet,
@@ -72,6 +77,9 @@ def run_phase(backend: Backend, eyes: Eyes, controller: Controller, textures: Te
     eyes.set_iteration(0 if training else None)
     controller.set_training(training)
     target = nominal = 0.0
+    low, high = backend.vergence_limits
+    clipped = beyond = 0
+    largest = 0.0
     for iteration in range(total):
         stimulus, step = divmod(iteration, schedule.period)
         new_stimulus = step == 0
@@ -91,13 +99,19 @@ def run_phase(backend: Backend, eyes: Eyes, controller: Controller, textures: Te
         if not math.isfinite(change):
             raise ComponentError(f"the controller returned a vergence change of {change} at "
                                  f"iteration {iteration}")
-        backend.set_vergence(vergence + change)
+        commanded = vergence + change
+        if not low <= commanded <= high:
+            clipped += 1
+            if abs(change) > high - low:
+                beyond += 1
+                largest = max(largest, abs(change))
+        backend.set_vergence(commanded)
         info = controller.diagnostics()
         if info:
             _record(diagnostics, info, iteration, total)
         if progress is not None and (iteration % REPORT_EVERY == 0 or iteration == total - 1):
             progress(iteration + 1, total)
-    return PhaseRecord(errors, raw_errors, diagnostics)
+    return PhaseRecord(errors, raw_errors, diagnostics, clipped, beyond, largest)
 
 
 def _record(diagnostics: dict[str, np.ndarray], info: Mapping[str, float],

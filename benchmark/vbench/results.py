@@ -144,6 +144,11 @@ class ResultStore:
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
+        blocking = next((p for p in reversed(self.path.parents) if p.exists() and not p.is_dir()),
+                        None)
+        if blocking is not None:
+            raise VbenchError(f"{self.path}: cannot create the results database: {blocking} is "
+                              f"a file, not a directory")
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self._db = sqlite3.connect(self.path, timeout=LOCK_TIMEOUT_S)

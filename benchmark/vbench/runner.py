@@ -198,6 +198,7 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
                     summary.finished += 1
                     console.print(f"[green]done[/] {job.title}: {_headline(outcome.result)} "
                                   f"({outcome.result.duration_s:.1f} s)")
+                    _warn_absurd_actions(console, job, outcome.result)
                 else:
                     store.record_failed(job, provenance, outcome.error or "failed",
                                         outcome.traceback)
@@ -222,6 +223,19 @@ def _store_result(store: ResultStore, job: JobSpec, result: JobResult,
             console.print(f"[yellow]warning[/] {job.title}: could not write its files to "
                           f"{directory} ({exc}); they are in the database")
     store.record_finished(job, result, provenance)
+
+
+def _warn_absurd_actions(console: Console, job: JobSpec, result: JobResult) -> None:
+    """Once per run: a controller asked for changes wider than the whole vergence range."""
+    count = sum(result.metrics.get(f"{phase}_actions_beyond_range", 0.0)
+                for phase in ("train", "test"))
+    if count:
+        largest = max(result.metrics.get(f"{phase}_largest_change_deg", 0.0)
+                      for phase in ("train", "test"))
+        console.print(f"[yellow]warning[/] {job.title}: the controller asked {count:.0f} "
+                      f"time(s) for a vergence change wider than the whole range (up to "
+                      f"{largest:.3g} deg); each was clipped to the limits (metrics "
+                      f"*_clipped_actions, *_actions_beyond_range)")
 
 
 def _headline(result: JobResult) -> str:

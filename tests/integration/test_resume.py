@@ -178,3 +178,32 @@ def test_the_api_runs_in_process_plugins_and_a_nan_action_fails_its_job(
         assert summary.failed == 1
         (failed,) = store.runs(status="failed")
     assert "ComponentError: the controller returned a vergence change of nan" in failed.error
+
+
+class Huge(Controller):
+    """Asks for a million degrees every other step."""
+
+    def __init__(self, params: NoParams, context: ControllerContext) -> None:
+        self.steps = 0
+
+    def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
+        self.steps += 1
+        return 1e6 if self.steps % 2 else 0.0
+
+
+def test_an_absurd_action_is_clipped_counted_and_warned_once(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    registry = plugins.load_registry([controller_plugin("huge", huge=Huge)])
+    monkeypatch.setattr(plugins, "_cached", {"default": registry})
+    path = write_scenario(tmp_path, SLOW.format(iterations=200).replace("random", "huge")
+                          .replace("seeds = 6", "seeds = 1"))
+    assert main(["run", str(path), "--db", str(tmp_path / "r.db"), "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("warning") == 1
+    assert "asked 100 time(s) for a vergence change wider than the whole range (up to 1e+06 " \
+           "deg)" in err
+    with ResultStore(tmp_path / "r.db") as store:
+        (run,) = store.runs()
+    assert run.metrics["train_clipped_actions"] == 100.0
+    assert run.metrics["train_actions_beyond_range"] == 100.0

@@ -36,3 +36,13 @@ def test_flatten_and_merge() -> None:
         ("a.b", [1]), ("a.c.d", 2), ("e", 3)]
     merged = deep_merge({"a": {"x": 1, "y": 2}, "l": [1, 2]}, {"a": {"y": 3}, "l": [5]})
     assert merged == {"a": {"x": 1, "y": 3}, "l": [5]}
+
+
+def test_a_quoted_segment_keeps_its_dots() -> None:
+    """``--set 'sweep."perturbations.0.params.angle"=[2, 6]'`` as a sweep axis."""
+    doc: dict[str, object] = {}
+    key, value = parse_assignment('sweep."perturbations.0.params.angle"=[2, 6]')
+    set_dotted(doc, key, value)
+    assert doc == {"sweep": {"perturbations.0.params.angle": [2, 6]}}
+    with pytest.raises(ScenarioError, match="not a valid dotted key"):
+        set_dotted(doc, 'sweep."unclosed', 1)

@@ -135,3 +135,9 @@ def test_opening_an_existing_database_writes_nothing(tmp_path: Path) -> None:
         store._db.set_trace_callback(statements.append)
         store._check_version()
     assert statements and not any(s.lstrip().upper().startswith("INSERT") for s in statements)
+
+
+def test_a_database_under_a_file_is_a_clear_error(tmp_path: Path) -> None:
+    (tmp_path / "plain").write_text("a file")
+    with pytest.raises(VbenchError, match=r"plain is a file, not a directory"):
+        ResultStore(tmp_path / "plain" / "sub" / "r.db")

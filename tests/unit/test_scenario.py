@@ -369,3 +369,10 @@ def test_a_test_only_scenario_ignores_the_onsets(tmp_path: Path, registry: Regis
     path.write_text(textwrap.dedent(text.format(enabled="true")))
     with pytest.raises(ScenarioError, match=r"perturbations\.0\.onset: 5000 is not before"):
         load_scenario(path, registry)
+
+
+def test_a_sweep_set_from_the_command_line_with_a_quoted_key(tmp_path: Path,
+                                                             registry: Registry) -> None:
+    text = BASE + '\n[[perturbations]]\nname = "tilt"\nparams = { angle = 1.0 }\n'
+    scenario = load(tmp_path, registry, text, 'sweep."perturbations.0.params.angle"=[2, 6]')
+    assert [c.id for c in scenario.conditions] == ["angle=2", "angle=6"]

@@ -29,14 +29,14 @@ def test_training_and_test_sets_are_disjoint_natural_images(natural: TextureSet,
 
 def test_a_folder_of_images(tmp_path: Path, registry: Registry) -> None:
     rng = np.random.default_rng(0)
-    Image.fromarray((rng.random((40, 60, 3)) * 255).astype(np.uint8)).save(tmp_path / "b.png")
-    Image.fromarray((rng.random((50, 50)) * 255).astype(np.uint8)).save(tmp_path / "a.jpg")
+    Image.fromarray((rng.random((140, 160, 3)) * 255).astype(np.uint8)).save(tmp_path / "b.png")
+    Image.fromarray((rng.random((150, 150)) * 255).astype(np.uint8)).save(tmp_path / "a.jpg")
     (tmp_path / "notes.txt").write_text("not an image")
     textures = load_texture_set(registry, f"folder:{tmp_path}")
     assert load_texture_set(registry, {"name": "folder", "params": {"path": str(tmp_path)}}
                             ).textures == textures.textures  # the same as a table
     assert [t.name.rsplit("/", 1)[-1] for t in textures.textures] == ["a.jpg", "b.png"]
-    assert textures.textures[1].pixels.shape == (40, 40)
+    assert textures.textures[1].pixels.shape == (140, 140)
 
 
 def test_folder_errors(tmp_path: Path, registry: Registry) -> None:
@@ -60,3 +60,14 @@ def test_the_textured_set_is_natural_without_the_hard_five(natural: TextureSet,
     assert kept == [name for name in names if name not in HARD_CAMPUS_IMAGES]
     with pytest.raises(ComponentError, match="takes no argument"):
         load_texture_set(registry, "natural-textured:x")
+
+
+def test_tiny_and_flat_images_are_refused_by_name(tmp_path: Path, registry: Registry) -> None:
+    Image.fromarray(np.full((300, 300), 128, np.uint8)).save(tmp_path / "flat.png")
+    with pytest.raises(ComponentError, match=r"flat\.png: no contrast"):
+        load_texture_set(registry, f"folder:{tmp_path}")
+    (tmp_path / "flat.png").unlink()
+    Image.fromarray((np.random.default_rng(0).random((2, 2)) * 255).astype(np.uint8)).save(
+        tmp_path / "tiny.png")
+    with pytest.raises(ComponentError, match=r"tiny\.png: 2 px on a side, smaller than"):
+        load_texture_set(registry, f"folder:{tmp_path}")
