@@ -22,6 +22,7 @@ from vbench.api import Backend, BackendContext, Box, CameraModel, ComponentError
 from vbench_icub import stimulus, yarp_env
 from vbench_icub.cameras_client import StereoCameras
 from vbench_icub.head import Head
+from vbench_icub.network import require_name_server
 from vbench_icub.params import IcubParams
 
 _instances = itertools.count()  # local port names stay unique within a process
@@ -45,9 +46,7 @@ class IcubBackend(Backend):
         self._loaded: set[str] = set()
         local = f"{p.local_prefix.rstrip('/')}/{os.getpid()}-{next(_instances)}"
         try:
-            if not self._yarp.Network.checkNetwork(p.timeout_s):
-                raise ComponentError("no YARP name server answers (see `yarp detect`; "
-                                     "`vbench icub sim` starts one)")
+            require_name_server(self._yarp, p.timeout_s)
             self._head = Head(self._yarp, p.port("head"), f"{local}/head", p.carrier,
                               p.timeout_s)
             self.vergence_limits = self._safe_limits(self._head)

@@ -25,6 +25,7 @@ from typing import Any
 from vbench.api import VbenchError
 from vbench_icub import stimulus, yarp_env
 from vbench_icub.head import Head
+from vbench_icub.network import LOCAL_HOSTS, configured_server
 from vbench_icub.processes import Child, wait_until
 
 HEAD_CONFIG = Path(__file__).resolve().parent / "config" / "head.ini"
@@ -66,8 +67,9 @@ def run(options: SimOptions, say: Callable[[str], None]) -> int:
     previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         say(f"logs in {logs}")
-        if not yarp.Network.checkNetwork(1.0):
-            children.append(_start_name_server(yarp, options, prefix, env, logs, say))
+        server = configured_server(yarp)
+        if server is None or not yarp.Network.checkNetwork(1.0):
+            children.append(_start_name_server(yarp, server, options, prefix, env, logs, say))
         children.append(_start_head(yarp, options, prefix, env, logs, say))
         children.append(_start_cameras(yarp, options, env, logs, say))
         print("ready", flush=True)
@@ -87,14 +89,26 @@ def _announce(child: Child, what: str, say: Callable[[str], None]) -> None:
     say(f"{child.name}: log {child.log}")
 
 
-def _start_name_server(yarp: Any, options: SimOptions, prefix: Path, env: dict[str, str],
-                       logs: Path, say: Callable[[str], None]) -> Child:
-    ip, port = options.server_ip, str(options.server_port)
-    say(f"no YARP name server answers: starting one on {ip}:{port}")
-    subprocess.run([yarp_env.executable("yarp", prefix), "conf", ip, port], env=env,
-                   check=True, stdout=subprocess.DEVNULL)
+def _start_name_server(yarp: Any, server: tuple[str, int] | None, options: SimOptions,
+                       prefix: Path, env: dict[str, str], logs: Path,
+                       say: Callable[[str], None]) -> Child:
+    """yarpserver on loopback: where the configuration says, else configured first."""
+    if server is None:
+        ip, port = options.server_ip, options.server_port
+        say(f"no YARP name server is configured: `yarp conf {ip} {port}`")
+        subprocess.run([yarp_env.executable("yarp", prefix), "conf", ip, str(port)], env=env,
+                       check=True, stdout=subprocess.DEVNULL)
+        yarp.Network.fini()  # read the new configuration
+        yarp.Network.init()
+    else:
+        ip, port = server
+        if ip not in LOCAL_HOSTS:
+            raise RuntimeError(f"the configured YARP name server {ip}:{port} does not answer, "
+                               f"and it is not on this machine's loopback: start it, or "
+                               f"`yarp conf {options.server_ip} {options.server_port}`")
+        say(f"the YARP name server {ip}:{port} does not answer: starting it")
     child = Child("yarpserver", [yarp_env.executable("yarpserver", prefix), "--ip", ip,
-                                 "--socket", port], env, logs / "yarpserver.log")
+                                 "--socket", str(port)], env, logs / "yarpserver.log")
     _announce(child, f"name server {ip}:{port}", say)
     wait_until(lambda: bool(yarp.Network.checkNetwork(0.5)), child, "name server",
                options.startup_timeout_s)

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-import os
 import signal
+from pathlib import Path
 from typing import Any
 
-from conftest import Sim
+from conftest import Sim, start_sim
+from icub_rig import NetNamespace, Processes
 
+from vbench_icub import yarp_env
 from vbench_icub.head import Head
 
 ICUB_AXES = ["neck_pitch", "neck_roll", "neck_yaw", "eyes_tilt", "eyes_vers", "eyes_verg"]
@@ -46,9 +48,32 @@ def test_the_sim_stops_its_parts_on_sigterm(sim: Sim) -> None:
     sim.process.send_signal(signal.SIGTERM)
     assert sim.process.wait(15) == 0
     for name, pid in sim.pids.items():
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            continue
-        with open(f"/proc/{pid}/stat") as stat:  # a zombie is gone too
-            assert stat.read().split()[2] == "Z", f"{name} (pid {pid}) outlived the sim"
+        assert not _alive(pid), f"{name} (pid {pid}) outlived the sim"
+
+
+def test_with_no_name_server_the_sim_configures_and_starts_one(
+        yarp_prefix: Path, tmp_path: Path) -> None:
+    """In a namespace of its own, with an empty YARP configuration; Ctrl-C stops it all."""
+    netns = NetNamespace()
+    env = yarp_env.subprocess_env(prefix=yarp_prefix)
+    env["YARP_CONFIG_HOME"] = str(tmp_path / "config")
+    processes = Processes(netns, env, tmp_path / "logs")
+    try:
+        sim = start_sim(processes, "--server-port", "10123")
+        assert "yarpserver" in sim.pids
+        assert "127.0.0.1 10123" in (tmp_path / "config" / "yarp.conf").read_text()
+        sim.process.send_signal(signal.SIGINT)
+        assert sim.process.wait(15) == 0
+        for pid in sim.pids.values():
+            assert not _alive(pid)
+    finally:
+        processes.close()
+        netns.close()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().split()[2] != "Z"  # a zombie is gone too
+    except FileNotFoundError:
+        return False
