@@ -166,16 +166,16 @@ def _expand(raw: dict[str, Any], document: ScenarioDocument,
     named = _named_conditions(document.conditions, source) or [(None, {})]
     grid = _sweep_grid(raw.get("sweep", {}), source)
     points = []
-    for (named_id, override), assignments in itertools.product(named, grid):
+    for (named_id, override), point in itertools.product(named, grid):
         condition = deep_merge(copy.deepcopy(base), copy.deepcopy(override))
-        for key, value in assignments:
+        for key, value, _ in point:
             try:
                 set_dotted(condition, key, copy.deepcopy(value))
             except ScenarioError as exc:
                 raise ScenarioError(f"{source}: sweep: {exc}") from None
-        sweep_id = _sweep_id(assignments)
+        sweep_id = _sweep_id(point)
         condition_id = ",".join(part for part in (named_id, sweep_id) if part)
-        changed = dict(assignments)
+        changed = {key: value for key, value, _ in point}
         if named_id:
             changed = {"condition": named_id, **changed}
         points.append((condition_id or DEFAULT_CONDITION, changed, condition))
@@ -201,7 +201,7 @@ def _named_conditions(conditions: list[dict[str, Any]],
     return named
 
 
-def _sweep_grid(sweep: dict[str, Any], source: str) -> list[list[tuple[str, Any]]]:
+def _sweep_grid(sweep: dict[str, Any], source: str) -> list[list[tuple[str, Any, str]]]:
     axes = []
     for key, values in flatten(sweep):
         if key.split(".")[0] in ("scenario", "sweep", "conditions"):
@@ -209,19 +209,27 @@ def _sweep_grid(sweep: dict[str, Any], source: str) -> list[list[tuple[str, Any]
                                 f"the sweep or the conditions")
         if not isinstance(values, list) or not values:
             raise ScenarioError(f"{source}: sweep.{key}: expected a non-empty list of values")
-        axes.append([(key, value) for value in values])
+        labels = [_format_value(value) for value in values]
+        if len(set(labels)) < len(labels):  # two values read alike: tell them apart by hash
+            labels = [_digest_label(v) if labels.count(label) > 1 else label
+                      for v, label in zip(values, labels, strict=True)]
+        axes.append([(key, value, label) for value, label in zip(values, labels, strict=True)])
     return [list(point) for point in itertools.product(*axes)] if axes else [[]]
 
 
-def _sweep_id(assignments: list[tuple[str, Any]]) -> str:
+def _sweep_id(point: list[tuple[str, Any, str]]) -> str:
     """``angle=2,sigma=4``: the last named segment of each key, or all of it if ambiguous."""
     shorts = [next((s for s in reversed(key.split(".")) if not s.isdigit()), key)
-              for key, _ in assignments]
+              for key, _, _ in point]
     parts = []
-    for (key, value), short in zip(assignments, shorts, strict=True):
-        label = short if shorts.count(short) == 1 else key
-        parts.append(f"{label}={_format_value(value)}")
+    for (key, _, value), short in zip(point, shorts, strict=True):
+        name = short if shorts.count(short) == 1 else key
+        parts.append(f"{name}={value}")
     return ",".join(parts)
+
+
+#: The longest readable label of a swept string; a longer one is hashed.
+LABEL_LENGTH = 40
 
 
 def _format_value(value: Any) -> str:
@@ -231,10 +239,18 @@ def _format_value(value: Any) -> str:
         return f"{value:g}"
     if isinstance(value, str) and re.match(r"^[\w.+-]+$", value):
         return value
+    if isinstance(value, str):  # 'folder:/data/x' -> 'folder-data-x' (readable and safe)
+        slug = re.sub(r"[^\w.+-]+", "-", value).strip("-")
+        if 0 < len(slug) <= LABEL_LENGTH:
+            return slug
     if isinstance(value, list) and not value:
         return "none"
     if isinstance(value, list) and all(isinstance(v, dict) and "name" in v for v in value):
         return "+".join(_component_slug(v) for v in value)
+    return _digest_label(value)
+
+
+def _digest_label(value: Any) -> str:
     # the first 8 hex digits of the SHA-1 of Python's default JSON form: part of job keys
     return hashlib.sha1(json.dumps(value, sort_keys=True).encode()).hexdigest()[:8]
 

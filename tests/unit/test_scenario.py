@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import hashlib
+import json
+import re
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pytest
+from PIL import Image
 from support import write_scenario
 
 from vbench.errors import ScenarioError
@@ -376,3 +380,26 @@ def test_a_sweep_set_from_the_command_line_with_a_quoted_key(tmp_path: Path,
     text = BASE + '\n[[perturbations]]\nname = "tilt"\nparams = { angle = 1.0 }\n'
     scenario = load(tmp_path, registry, text, 'sweep."perturbations.0.params.angle"=[2, 6]')
     assert [c.id for c in scenario.conditions] == ["angle=2", "angle=6"]
+
+
+def test_swept_strings_get_readable_ids_and_hashes_only_when_they_must(
+        tmp_path: Path, registry: Registry, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    folders = []
+    for name in ("x", "y"):
+        folder = tmp_path / "images" / name
+        folder.mkdir(parents=True)
+        Image.fromarray((np.random.default_rng(0).random((200, 200)) * 255).astype(
+            np.uint8)).save(folder / "a.png")
+        folders.append(f"folder:images/{name}")
+    text = BASE + f"\n[sweep]\n\"textures.test\" = {json.dumps(folders)}\n"
+    ids = [c.id for c in load(tmp_path, registry, text).conditions]
+    assert ids == ["test=folder-images-x", "test=folder-images-y"]
+    assert ids == [c.id for c in load(tmp_path, registry, text).conditions]  # stable
+    # two values that read alike, and one too long to read: hashes, still stable
+    from vbench.scenario import _format_value, _sweep_grid
+
+    (axis,) = zip(*_sweep_grid({"a": ["p/q", "p:q", "z/" * 30]}, "s"), strict=True)
+    labels = [label for _, _, label in axis]
+    assert len(set(labels)) == 3 and all(re.fullmatch(r"[0-9a-f]{8}", x) for x in labels[:2])
+    assert _format_value("z/" * 30) == labels[2] and re.fullmatch(r"[0-9a-f]{8}", labels[2])
