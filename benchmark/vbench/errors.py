@@ -23,6 +23,12 @@ class RunFailed(VbenchError):
     exit_code = 1
 
 
+class StorageError(VbenchError):
+    """The results store could not take a result (disk full, file damaged): exit code 1."""
+
+    exit_code = 1
+
+
 class Interrupted(KeyboardInterrupt):
     """Ctrl-C or SIGTERM, with what the interrupted command wants the user to know."""
 

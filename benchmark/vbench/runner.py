@@ -20,7 +20,7 @@ from rich.console import Console
 
 import vbench
 from vbench.api import Executor, ExecutorContext, JobOutcome, Params
-from vbench.errors import ComponentError
+from vbench.errors import ComponentError, StorageError
 from vbench.execution import execute
 from vbench.jobs import JobResult, JobSpec, Provenance
 from vbench.plugins import Registry
@@ -86,7 +86,9 @@ class _Claims:
 
     def __iter__(self) -> Iterator[JobSpec]:
         for job in self.jobs:
-            if self.store.claim(job.key):
+            with _storing(self.store, job):
+                claimed = self.store.claim(job.key)
+            if claimed:
                 with self._lock:
                     self.held.add(job.key)
                 yield job
@@ -108,7 +110,8 @@ class _Claims:
         with self._lock:
             left = sorted(self.held)
         if left:
-            self.store.release(left)  # interrupted: others may take them now
+            with contextlib.suppress(sqlite3.Error):  # a full disk: they go stale instead
+                self.store.release(left)  # interrupted: others may take them now
 
     def _renew(self) -> None:
         with ResultStore(self.store.path) as own:  # a connection of this thread's own
@@ -118,6 +121,19 @@ class _Claims:
                 if keys:
                     with contextlib.suppress(sqlite3.Error):
                         own.renew(keys)
+
+
+@contextlib.contextmanager
+def _storing(store: ResultStore, job: JobSpec) -> Iterator[None]:
+    """A store that cannot take a result ends the run with a clear error (what was stored
+    before stays, and a rerun does the rest)."""
+    try:
+        yield
+    except sqlite3.Error as exc:
+        raise StorageError(f"{store.path}: cannot store the result of {job.title} ({exc}); "
+                           f"the jobs finished before it are stored: free some space (or "
+                           f"move a damaged file aside) and run the same command again") \
+            from None
 
 
 @contextlib.contextmanager
@@ -192,7 +208,7 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
             job = by_key[outcome.key]
             view.finish(job.key)
             claims.done(job.key)
-            with deferred_interrupts():
+            with deferred_interrupts(), _storing(store, job):
                 if outcome.error is None and isinstance(outcome.result, JobResult):
                     _store_result(store, job, outcome.result, provenance, console)
                     summary.finished += 1

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import sqlite3
+
 import click
 from rich.console import Console
 
 from vbench.commands.options import db_option, set_option
 from vbench.dotted import parse_assignment
-from vbench.errors import Interrupted, RunFailed
+from vbench.errors import Interrupted, RunFailed, StorageError
 from vbench.plugins import default_registry
 from vbench.results import ResultStore
 from vbench.runner import ExecutorChoice, make_executor, run_scenario
@@ -44,6 +46,10 @@ def run(scenario_file: str, overrides: tuple[str, ...], workers: int, executor: 
     except KeyboardInterrupt:
         raise Interrupted("finished jobs are stored; run the same command again to "
                           "resume") from None
+    except sqlite3.DatabaseError as exc:  # damaged under us, e.g. truncated
+        raise StorageError(f"{db}: the results database cannot be read or written ({exc}); "
+                           f"move it aside to start afresh (the artifacts folder beside it "
+                           f"keeps the finished runs' files)") from None
     elsewhere = (f", {summary.elsewhere} run by another process at the same time"
                  if summary.elsewhere else "")
     console.print(f"{summary.finished} finished, {summary.failed} failed, "
