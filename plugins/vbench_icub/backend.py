@@ -44,7 +44,8 @@ class IcubBackend(Backend):
         self._frames_after = 0.0
         self._shown: stimulus.Shown | None = None
         self._loaded: set[str] = set()
-        local = f"{p.local_prefix.rstrip('/')}/{os.getpid()}-{next(_instances)}"
+        #: this client's ports are named under it
+        self.local_prefix = local = f"{p.local_prefix.rstrip('/')}/{os.getpid()}-{next(_instances)}"
         try:
             require_name_server(self._yarp, p.timeout_s)
             self._head = Head(self._yarp, p.port("head"), f"{local}/head", p.carrier,

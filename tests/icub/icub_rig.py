@@ -19,7 +19,12 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 CLONE_NEWNET = 0x40000000
+PR_SET_PDEATHSIG = 1
 _libc = ctypes.CDLL(None, use_errno=True)
+
+
+def _die_with_parent() -> None:  # in the child before exec: SIGKILL if pytest dies
+    _libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
 def setns(fd: int) -> None:
@@ -35,7 +40,7 @@ class NetNamespace:
     def __init__(self) -> None:
         own = os.readlink("/proc/self/ns/net")
         self.holder = subprocess.Popen(["unshare", "-n", "sleep", "infinity"],
-                                       start_new_session=True)
+                                       start_new_session=True, preexec_fn=_die_with_parent)
         try:
             deadline = time.monotonic() + 10.0
             while os.readlink(f"/proc/{self.holder.pid}/ns/net") == own:
@@ -103,7 +108,7 @@ class Processes:
         try:
             process = subprocess.Popen(
                 self.netns.argv(argv), env=self.env, text=True, start_new_session=True,
-                stdin=subprocess.DEVNULL, stderr=log,
+                stdin=subprocess.DEVNULL, stderr=log, preexec_fn=_die_with_parent,
                 stdout=subprocess.PIPE if stdout_pipe else log)
         finally:
             log.close()

@@ -110,3 +110,15 @@ def test_a_killed_camera_process_stops_the_run_naming_its_ports(
 def test_no_robot_is_a_clear_error(yarp_network: Any, in_network: Any) -> None:
     with pytest.raises(ComponentError, match="/nobot/head"):
         IcubBackend(IcubParams(robot="/nobot", timeout_s=0.5))
+
+
+def test_close_closes_every_port(sim: Sim, in_network: Any) -> None:
+    yarp = in_network
+    icub = IcubBackend(IcubParams(timeout_s=1.0))
+    icub.set_stimulus(TEXTURE, 1.0)
+    ports = [f"{icub.local_prefix}/{name}" for name in
+             ("head/rpc:o", "head/stateExt:i", "cam/left:i", "cam/right:i", "stimulus:o")]
+    assert all(yarp.Network.exists(port, True) for port in ports)
+    icub.close()
+    icub.close()  # twice is fine
+    assert not any(yarp.Network.exists(port, True) for port in ports)
