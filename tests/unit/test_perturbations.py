@@ -1,4 +1,4 @@
-"""Blur, roll, tilt and pan of the right camera (MODEL.md), and their composition."""
+"""Blur, roll, tilt and pan of the right camera (docs/model.md), and their composition."""
 
 from __future__ import annotations
 

@@ -35,7 +35,7 @@ def test_one_update_matches_the_hand_computed_step() -> None:
     z = 2.0 * theta @ x_prev
     pi = np.exp(z) / np.exp(z).sum()
     agent._previous = (x_prev, 1, pi)  # as if action 1 was taken in x_prev
-    # by hand, line by line of Bhatnagar et al.'s algorithm 3 (MODEL.md)
+    # by hand, line by line of Bhatnagar et al.'s algorithm 3 (docs/model.md)
     J = 0.9 * -1.0 + 0.1 * reward
     delta = reward - J + 0.3 * (v @ x) - v @ x_prev
     v_new = v + 0.4 * delta * x_prev
