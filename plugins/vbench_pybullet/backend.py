@@ -27,10 +27,14 @@ match planar's within ~0.55 px (texture position) and ~0.45 px (disparity); medi
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import importlib
 import math
 import os
+import sys
 import tempfile
+from collections.abc import Iterator
 from typing import Any, Literal
 
 import numpy as np
@@ -130,7 +134,27 @@ def view_matrix(rotation: np.ndarray, centre: np.ndarray) -> list[float]:
     return values
 
 
+@contextlib.contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """File descriptors 1 and 2 pointed at /dev/null for the duration: pybullet's C code
+    prints a banner on connecting, which would land in a run's log."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        ctypes.CDLL(None).fflush(None)  # C's buffered streams, before the descriptors return
+        for descriptor, copy in enumerate(saved, start=1):
+            os.dup2(copy, descriptor)
+            os.close(copy)
+
+
 def import_pybullet() -> Any:
+    """The pybullet module (imported when a backend is first built)."""
     try:
         return importlib.import_module("pybullet")
     except ImportError as error:
@@ -158,7 +182,8 @@ class PybulletBackend(Backend):
             raise ComponentError(f"pybullet: the vergence range {p.vergence_min_deg}.."
                                  f"{p.vergence_max_deg} is outside the eyes' joint limits")
         self._pb = pb = import_pybullet()
-        self._client = int(pb.connect(pb.DIRECT))
+        with _quiet_stdout():
+            self._client = int(pb.connect(pb.DIRECT))
         if self._client < 0:
             raise ComponentError("pybullet: cannot connect a DIRECT physics client")
         self._closed = False
