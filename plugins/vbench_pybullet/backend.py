@@ -154,9 +154,10 @@ def _quiet_stdout() -> Iterator[None]:
 
 
 def import_pybullet() -> Any:
-    """The pybullet module (imported when a backend is first built)."""
+    """The pybullet module (imported when a backend is first built, its banner dropped)."""
     try:
-        return importlib.import_module("pybullet")
+        with _quiet_stdout():
+            return importlib.import_module("pybullet")
     except ImportError as error:
         raise ComponentError(f"pybullet backend: the pybullet package is not installed "
                              f"({error}): {PIP_HINT}") from error
