@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
+from support import REPO, SCENARIOS
 
 from vbench.api import TextureSet
 from vbench.plugins import Registry, default_registry
 
-REPO = Path(__file__).resolve().parents[1]
-SCENARIOS = REPO / "scenarios"
+__all__ = ["REPO", "SCENARIOS"]
 
 
 @pytest.fixture(scope="session")

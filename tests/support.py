@@ -16,6 +16,9 @@ import numpy as np
 from vbench import hookimpl
 from vbench.api import ControllerRegistrar, JobOutcome, JobReporter, NoParams
 
+REPO = Path(__file__).resolve().parents[1]
+SCENARIOS = REPO / "scenarios"
+
 
 def normalised(patch: np.ndarray) -> np.ndarray:
     centred = patch - patch.mean()

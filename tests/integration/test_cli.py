@@ -9,8 +9,7 @@ import re
 from pathlib import Path
 
 import pytest
-from conftest import SCENARIOS
-from support import write_scenario
+from support import SCENARIOS, write_scenario
 
 from vbench.cli import main
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import SCENARIOS
+from support import SCENARIOS
 
 from vbench.cli import main
 from vbench.results import ResultStore

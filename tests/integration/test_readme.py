@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import re
 
-from conftest import REPO
-from support import write_scenario
+from support import REPO, write_scenario
 
 from vbench.plugins import Registry
 from vbench.scenario import load_scenario

@@ -22,7 +22,7 @@ import statistics
 from pathlib import Path
 
 import pytest
-from conftest import REPO, SCENARIOS
+from support import REPO, SCENARIOS
 
 from vbench.cli import main
 from vbench.results import ResultStore

@@ -5,7 +5,7 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-from conftest import REPO
+from support import REPO
 
 CORE = REPO / "benchmark" / "vbench"
 PLUGINS = sorted((REPO / "plugins").glob("vbench_*"))

@@ -87,7 +87,7 @@ def test_a_plugin_that_fails_to_import_is_reported_by_name(
 
 def test_a_broken_plugin_does_not_break_unrelated_commands(
         monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
-    from conftest import SCENARIOS
+    from support import SCENARIOS
 
     broken_entry_points(monkeypatch)
     assert main(["plugins"]) == 0

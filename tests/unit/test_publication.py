@@ -5,7 +5,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from conftest import REPO
+from support import REPO
 
 from vbench.publication import published_sections, write_publication
 

@@ -283,7 +283,7 @@ def control_states(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 
 def test_the_shipped_scenarios_validate(registry: Registry, control_states: Path) -> None:
-    from conftest import SCENARIOS
+    from support import SCENARIOS
 
     files = sorted(SCENARIOS.glob("*.toml"))
     assert files
@@ -316,7 +316,7 @@ PUBLISHED_KEYS = {
 
 def test_every_shipped_scenario_keeps_its_published_job_keys(registry: Registry,
                                                              control_states: Path) -> None:
-    from conftest import SCENARIOS
+    from support import SCENARIOS
 
     for name, pinned in PUBLISHED_KEYS.items():
         keys = [job.key for job in load_scenario(SCENARIOS / name, registry).jobs()]
@@ -325,7 +325,7 @@ def test_every_shipped_scenario_keeps_its_published_job_keys(registry: Registry,
 
 def test_a_missing_start_file_is_named_once_per_key(registry: Registry, tmp_path: Path,
                                                      monkeypatch: pytest.MonkeyPatch) -> None:
-    from conftest import SCENARIOS
+    from support import SCENARIOS
 
     (tmp_path / CONTROL_STATES.format(seed=2)).parent.mkdir(parents=True)
     (tmp_path / CONTROL_STATES.format(seed=2)).write_bytes(b"")
@@ -345,7 +345,7 @@ def test_job_keys_stay_what_stored_runs_were_keyed_by(registry: Registry,
     every stored job again instead of resuming. This is the key control.toml's first job
     has been stored under (a database written before ``protocol.train.enabled`` existed
     holds it); a new config key with a default must leave it alone."""
-    from conftest import SCENARIOS
+    from support import SCENARIOS
 
     first = load_scenario(SCENARIOS / "control.toml", registry).jobs()[0]
     assert first.key == "1856586d889b4455a8aa"
