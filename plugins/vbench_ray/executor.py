@@ -1,26 +1,28 @@
-"""The ``ray`` executor: one Ray task per job, outcomes and progress back to the driver.
+"""The ``ray`` executor: one Ray task per job, outcomes and progress back to vbench.
 
-The driver (the process that called :meth:`RayExecutor.run`) takes a job from the
-runner only when the cluster has a CPU free for it (taking a job claims it in the
-results store), and submits it as a task. Each task returns its job's
-:class:`~vbench.api.JobOutcome` (metrics, series and artifact bytes travel back through
-Ray's object store: no shared filesystem), and only the driver calls ``on_outcome``.
-Progress goes from the tasks to a :class:`~vbench_ray.tasks.ProgressBoard` actor that
-the driver polls every ``poll_s``. A worker process or node that dies has its task
-rerun by Ray (``max_retries``); the head going away stops the run with a
-:class:`~vbench.api.ComponentError` naming it.
+vbench's process (the one that calls :meth:`RayExecutor.run`, and alone writes the
+results store) spawns a Ray driver process (:mod:`vbench_ray.driver`), hands it a job
+each time it asks (taking a job claims it in the store, so it is taken only when a CPU
+is free for it) and calls ``on_outcome`` and ``on_progress`` with what comes back.
+Each task returns its job's :class:`~vbench.api.JobOutcome`: metrics, series and
+artifact bytes travel back through Ray's object store and the pipe, with no shared
+filesystem. A worker process or node that dies has its task rerun by Ray
+(``max_retries``); the head going away, or the driver dying with it, stops the run with
+a :class:`~vbench.api.ComponentError` naming the cluster.
 """
 
 from __future__ import annotations
 
 import contextlib
-import itertools
-import math
+import multiprocessing
+import os
 import time
 from collections.abc import Callable, Iterable, Iterator
+from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from vbench.api import (
+    ComponentError,
     Executor,
     ExecutorContext,
     JobOutcome,
@@ -28,9 +30,12 @@ from vbench.api import (
     JobT,
     ProgressSink,
 )
+from vbench_ray.driver import driver_main
 from vbench_ray.params import RayParams
-from vbench_ray.session import HeadWatch, RaySession, acquire
-from vbench_ray.tasks import ProgressBoard, run_job_task
+from vbench_ray.session import HeadWatch
+
+#: How long a stopped driver may take to hand back what had finished and leave.
+STOP_TIMEOUT_S = 30.0
 
 
 class RayExecutor(Executor):
@@ -47,124 +52,99 @@ class RayExecutor(Executor):
         first = next(taken, None)
         if first is None:  # nothing to run: no Ray started
             return
-        with acquire(self.params, self.context.workers) as session:
-            _Drive(session, self.params, on_outcome, on_progress).run(first, taken, run_job)
+        address = self.params.address or os.environ.get("RAY_ADDRESS")
+        where = f"the Ray cluster at {address}" if address else "the local Ray"
+        _Link(where, self.params.head_timeout_s, on_outcome, on_progress).run(
+            first, taken, (self.params, max(1, self.context.workers), run_job))
 
 
-class _Drive:
-    """The driver's loop over one run's tasks."""
+class _Link:
+    """vbench's end of the pipe to the driver process."""
 
-    def __init__(self, session: RaySession, params: RayParams,
+    def __init__(self, where: str, head_timeout_s: float,
                  on_outcome: Callable[[JobOutcome], None], on_progress: ProgressSink) -> None:
-        self.ray, self.session, self.params = session.ray, session, params
+        self.where, self.head_timeout_s = where, head_timeout_s
         self.on_outcome, self.on_progress = on_outcome, on_progress
-        self.pending: dict[Any, Any] = {}  # ObjectRef -> job
-        self.board: Any = None
-        self.drain: Any = None
-        self.slots, self.slots_at = 1, -math.inf
-        self.exhausted = False
+        self.finished = False
+        self.watch: HeadWatch | None = None  # once the driver says where the head is
+        self.unfinished = 0
 
-    def run(self, first: Any, jobs: Iterator[Any], run_job: Callable[..., JobOutcome]) -> None:
-        self.board = self._start_board()
-        task = self.ray.remote(run_job_task).options(
-            num_cpus=self.params.num_cpus, max_retries=self.params.max_retries,
-            retry_exceptions=False, runtime_env=self.session.runtime_env)
-        watch = HeadWatch(self.session.where, self.session.head, self.params.head_timeout_s)
-        jobs = itertools.chain([first], jobs)
+    def run(self, first: Any, jobs: Iterator[Any], args: tuple[Any, ...]) -> None:
+        context = multiprocessing.get_context("spawn")
+        here, there = context.Pipe()
+        process = context.Process(target=driver_main, args=(there, *args), daemon=True,
+                                  name="vbench-ray-driver")
+        process.start()
+        there.close()
         try:
-            while True:
-                while not self.exhausted and len(self.pending) < self._slots():
-                    job = next(jobs, None)  # taken only when a CPU is free for it
-                    if job is None:
-                        self.exhausted = True
-                    else:
-                        self.pending[task.remote(run_job, job, self.board)] = job
-                if not self.pending:
-                    return
-                self._collect(self.params.poll_s)
-                self._relay()
-                watch.check(len(self.pending))
+            here.send(("jobs", [first], False))
+            self.unfinished = 1
+            while not self.finished:
+                ready = wait([here, process.sentinel], timeout=1.0)
+                if here in ready:  # messages first: it may have sent some, then died
+                    self._receive(here, jobs, process)
+                elif process.sentinel in ready:
+                    raise self._died(process)
+                if self.watch is not None and not self.finished:
+                    self.watch.check(self.unfinished)  # Ray's tasks die with their driver
         except KeyboardInterrupt:
-            self._collect(0.0)  # hand back what had finished, then cancel the rest
-            self._cancel()
+            self._stop(here, process)
             raise
-        except BaseException:
-            self._cancel()
+        except ComponentError:
+            process.kill()  # a driver cut off from its head would hang
             raise
+        finally:
+            process.join(timeout=STOP_TIMEOUT_S)
+            if process.is_alive():
+                process.kill()
+            here.close()
 
-    def _slots(self, every_s: float = 5.0) -> int:
-        """How many jobs the cluster's CPUs run at once (at least one), looked up anew
-        every ``every_s`` (nodes come and go)."""
-        now = time.monotonic()
-        if now - self.slots_at >= every_s:
-            self.slots_at = now
-            with contextlib.suppress(Exception):
-                cpus = float(self.ray.cluster_resources().get("CPU", 0.0))
-                self.slots = max(1, math.floor(cpus / self.params.num_cpus + 1e-9))
-        return self.slots
-
-    def _start_board(self) -> Any:
-        """The progress board, on the driver's node where Ray can (for short hops)."""
-        options: dict[str, Any] = {"num_cpus": 0, "max_restarts": -1}
-        with contextlib.suppress(Exception):
-            from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
-
-            node = self.ray.get_runtime_context().get_node_id()
-            options["scheduling_strategy"] = NodeAffinitySchedulingStrategy(node, soft=True)
-        return self.ray.remote(ProgressBoard).options(**options).remote()
-
-    def _collect(self, timeout_s: float) -> None:
-        """Hand back every outcome that is ready, waiting up to ``timeout_s`` for one."""
-        refs = list(self.pending)
-        if not refs:
-            return
-        ready, _ = self.ray.wait(refs, num_returns=1, timeout=timeout_s)
-        if ready and len(refs) > 1:
-            ready, _ = self.ray.wait(refs, num_returns=len(refs), timeout=0)
-        for ref in ready:
-            job = self.pending.pop(ref)
-            self.on_outcome(self._outcome(ref, job))
-
-    def _outcome(self, ref: Any, job: Any) -> JobOutcome:
-        exceptions = self.ray.exceptions
+    def _receive(self, connection: Connection, jobs: Iterator[Any], process: Any) -> None:
         try:
-            outcome = self.ray.get(ref)
-        except exceptions.WorkerCrashedError:
-            return JobOutcome(job.key, error=f"a Ray worker process died while running this "
-                              f"job, {self.params.max_retries + 1} time(s) (a crash in "
-                              f"native code, or killed?)")
-        except exceptions.RayTaskError as exc:  # the task itself raised: not run_job's way
-            return JobOutcome(job.key, error=f"the job's Ray task raised: "
-                              f"{type(exc.cause).__name__}: {exc.cause}", traceback=str(exc))
-        except exceptions.RayError as exc:  # its node died, out of memory, cancelled, ...
-            return JobOutcome(job.key, error=f"Ray could not run this job: "
-                              f"{type(exc).__name__}: {exc}")
-        if not isinstance(outcome, JobOutcome) or outcome.key != job.key:
-            return JobOutcome(job.key, error=f"the job's Ray task returned {outcome!r}, not "
-                              f"the outcome of job {job.key}")
-        return outcome
+            message = connection.recv()
+        except (EOFError, OSError):  # its end closed: it died, or is about to
+            raise self._died(process) from None
+        kind = message[0]
+        if kind == "want":
+            given = []
+            for _ in range(message[1]):
+                job = next(jobs, None)
+                if job is None:
+                    break
+                given.append(job)
+            connection.send(("jobs", given, len(given) < message[1]))
+            self.unfinished += len(given)
+        elif kind == "outcome":
+            self.unfinished -= 1
+            self.on_outcome(message[1])
+        elif kind == "progress":
+            self.on_progress(*message[1:])
+        elif kind == "failed":
+            self.finished = True
+            raise ComponentError(message[1])
+        elif kind == "done":
+            self.finished = True
+        elif kind == "head":
+            self.where = message[2]
+            self.watch = HeadWatch(message[2], message[1], self.head_timeout_s)
 
-    def _relay(self) -> None:
-        """Pass on the progress posted since the last look, without waiting for it."""
-        if self.board is None:
-            return
-        if self.drain is None:
-            self.drain = self.board.drain.remote()
-            return
-        ready, _ = self.ray.wait([self.drain], num_returns=1, timeout=0)
-        if not ready:
-            return
-        try:
-            messages = self.ray.get(self.drain)
-        except self.ray.exceptions.RayError:
-            messages = []  # the board's node died: it restarts, empty
-        self.drain = self.board.drain.remote()
-        running = {job.key for job in self.pending.values()}
-        for key, phase, done, total in messages:
-            if key in running:
-                self.on_progress(key, phase, done, total)
+    def _died(self, process: Any) -> ComponentError:
+        process.join(timeout=5.0)
+        return ComponentError(
+            f"ray executor: the Ray driver process for {self.where} died (exit code "
+            f"{process.exitcode}): Ray ends its driver when the node it is on, or the "
+            f"cluster's head, is gone. The finished jobs were handed back; rerun on a live "
+            f"cluster to run the rest")
 
-    def _cancel(self) -> None:
-        for ref in self.pending:
-            with contextlib.suppress(Exception):
-                self.ray.cancel(ref, force=True)
+    def _stop(self, connection: Connection, process: Any) -> None:
+        """Ctrl-C: have the driver hand back what had finished, cancel the rest, leave."""
+        with contextlib.suppress(OSError):
+            connection.send(("stop",))
+        deadline = time.monotonic() + STOP_TIMEOUT_S
+        with contextlib.suppress(OSError, ComponentError, EOFError):
+            while not self.finished and time.monotonic() < deadline:
+                ready = wait([connection, process.sentinel], timeout=1.0)
+                if connection in ready:
+                    self._receive(connection, iter(()), process)
+                elif process.sentinel in ready:
+                    return

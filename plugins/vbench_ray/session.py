@@ -122,7 +122,8 @@ def head_answers(target: tuple[str, int], timeout_s: float = 1.0) -> bool:
 
 
 class HeadWatch:
-    """Raises :class:`ComponentError` once the head has not answered for ``timeout_s``."""
+    """Probes the head (a TCP connect to its GCS port): Ray's own calls to a head that is
+    gone block until Ray ends the driver, so the loop asks this first."""
 
     def __init__(self, where: str, target: tuple[str, int] | None, timeout_s: float,
                  every_s: float = 1.0) -> None:
@@ -130,18 +131,28 @@ class HeadWatch:
         self.timeout_s, self.every_s = timeout_s, every_s
         self.last_ok = self.last_probe = time.monotonic()
 
-    def check(self, unfinished: int) -> None:
+    def answers(self) -> bool:
+        """Whether the head answers now (True when there is nothing to probe)."""
         now = time.monotonic()
-        if self.target is None or now - self.last_probe < self.every_s:
-            return
         self.last_probe = now
-        if head_answers(self.target):
+        if self.target is None or head_answers(self.target):
             self.last_ok = now
-        elif now - self.last_ok >= self.timeout_s:
-            raise ComponentError(
-                f"ray executor: {self.where} stopped answering (its head node is gone?) "
-                f"for {now - self.last_ok:.0f} s; {unfinished} job(s) did not finish. The "
-                f"finished jobs were handed back; rerun on a live cluster to run the rest")
+            return True
+        return False
+
+    def check(self, unfinished: int) -> None:
+        """Raise :class:`ComponentError` once the head has not answered for ``timeout_s``."""
+        if time.monotonic() - self.last_probe < self.every_s or self.answers():
+            return
+        if time.monotonic() - self.last_ok >= self.timeout_s:
+            raise self.gone(unfinished)
+
+    def gone(self, unfinished: int) -> ComponentError:
+        silent = time.monotonic() - self.last_ok
+        return ComponentError(
+            f"ray executor: {self.where} stopped answering (its head node is gone?) for "
+            f"{silent:.0f} s; {unfinished} job(s) did not finish. The finished jobs were "
+            f"handed back; rerun on a live cluster to run the rest")
 
 
 @contextlib.contextmanager

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import os
 import signal
-import sys
 import threading
 import time
 from pathlib import Path
@@ -125,7 +124,8 @@ def test_parameters_are_checked_before_the_store_is_opened(tmp_path: Path,
 
 def test_without_ray_installed_the_executor_says_what_to_install(
         monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
-    monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
+    (tmp_path / "ray.py").write_text("raise ImportError(\"No module named 'ray'\")\n")
+    monkeypatch.syspath_prepend(tmp_path)  # the spawned driver process gets this path
     path = write_scenario(tmp_path, SCENARIO.format(name="ray", iterations=200))
     with pytest.raises(ComponentError, match=r"pip install 'vbench\[ray\]'"):
         RayExecutor(RayParams(), ExecutorContext()).run(
