@@ -39,6 +39,7 @@ class PolicyController(Controller):
         self.params = params
         self.observation_size = (params.window, params.window)
         self.actions = np.asarray(PAPER_ACTIONS_DEG, dtype=np.float64)
+        self.rng = context.rng
         self.training = True
         self._policy: Policy | None = None
         self._last = 0.0
@@ -82,8 +83,8 @@ class PolicyController(Controller):
 
     def _load(self) -> Policy:
         p = self.params
-        self._policy = _function(p.function) if p.function else _sb3(p.sb3_model or "",
-                                                                      p.sb3_algorithm)
+        self._policy = (_sb3(p.sb3_model, p.sb3_algorithm, self.rng) if p.sb3_model
+                        else _function(p.function))
         return self._policy
 
 
@@ -102,9 +103,11 @@ def _function(reference: str) -> Policy:
     return policy
 
 
-def _sb3(path: str, algorithm: str) -> Policy:
+def _sb3(path: str, algorithm: str, rng: np.random.Generator) -> Policy:
+    """A saved model's ``predict``; its sampling in training seeded from ``rng``."""
     try:
         sb3 = importlib.import_module("stable_baselines3")
+        torch = importlib.import_module("torch")
     except ImportError:
         raise ComponentError("policy: sb3_model needs stable-baselines3 "
                              "(pip install 'vbench[rl]')") from None
@@ -120,7 +123,12 @@ def _sb3(path: str, algorithm: str) -> Policy:
         raise ComponentError(f"policy: cannot load {path} as {algorithm}: {exc}") from None
 
     def policy(observation: Observation, deterministic: bool) -> Any:
-        action, _ = model.predict(observation, deterministic=deterministic)
+        if deterministic:
+            action, _ = model.predict(observation, deterministic=True)
+            return action
+        with torch.random.fork_rng(devices=[]):  # the global stream stays untouched
+            torch.manual_seed(int(rng.integers(2**62)))
+            action, _ = model.predict(observation, deterministic=False)
         return action
 
     return policy

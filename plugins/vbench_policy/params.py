@@ -20,10 +20,10 @@ class PolicyParams(Params):
     ``gymnasium.make("vbench/Vergence-v0", ...)``.
     """
 
-    function: str | None = Field(
-        None, description="'module:function' taking the observation, returning an action "
-                          "(an index into the paper's actions, or deg)",
-        examples=["vbench_policy.reference:hold"])
+    function: str = Field(
+        "vbench_policy.reference:hold",
+        description="'module:function' taking the observation, returning an action (an "
+                    "index into the paper's actions, or deg); default: hold still")
     sb3_model: str | None = Field(None, description="a saved Stable-Baselines3 model (.zip), "
                                                     "loaded on first use (a missing file fails "
                                                     "the job then, not the validation)")
@@ -40,10 +40,10 @@ class PolicyParams(Params):
 
     @model_validator(mode="after")
     def _check(self) -> PolicyParams:
-        if (self.function is None) == (self.sb3_model is None):
-            raise ValueError("give exactly one of function ('module:function') and sb3_model "
-                             "(a saved model's .zip)")
-        if self.function is not None and not re.match(FUNCTION_PATTERN, self.function):
+        if self.sb3_model is not None and "function" in self.model_fields_set:
+            raise ValueError("give one of function ('module:function') and sb3_model (a saved "
+                             "model's .zip), not both")
+        if not re.match(FUNCTION_PATTERN, self.function):
             raise ValueError(f"function must read 'module:function', got {self.function!r}")
         if self.observation == "multiscale" and self.fine_window > self.window:
             raise ValueError(f"fine_window ({self.fine_window}) exceeds window ({self.window})")

@@ -47,7 +47,7 @@ def test_sync_vector_env_steps(benchmark) -> None:  # type: ignore[no-untyped-de
         for action in actions:
             vec.step(action)
 
-    for _ in range(WARM_UP // STEPS):
+    for _ in range(WARM_UP * 4 // STEPS):  # WARM_UP steps of each sub-env
         run()
 
     benchmark(run)

@@ -76,8 +76,8 @@ def test_vbench_scores_the_model_on_the_frames_the_env_shows(registry: Registry,
 
 def test_policy_errors_are_clear(registry: Registry, tmp_path: Path) -> None:
     spec = registry.get("controller", "policy")
-    with pytest.raises(ValueError, match="exactly one of function"):
-        spec.validate({})
+    with pytest.raises(ValueError, match="not both"):
+        spec.validate({"function": "vbench_policy.reference:hold", "sb3_model": "m.zip"})
     with pytest.raises(ValueError, match="module:function"):
         spec.validate({"function": "no_colon"})
     scenario = load_scenario(REPO / "scenarios" / "ppo.toml", registry, overrides=[

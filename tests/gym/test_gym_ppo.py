@@ -1,0 +1,45 @@
+"""A short PPO run (examples/ppo_vergence.py) learns to verge, as vbench scores it."""
+
+from __future__ import annotations
+
+import importlib.util
+import time
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+from vbench.execution import run_job
+from vbench.plugins import Registry
+from vbench.scenario import load_scenario
+
+REPO = Path(__file__).resolve().parents[2]
+TIMESTEPS = 100_000
+#: Measured (seed 0): 100k steps reach a test median of 2.83 deg (400k: 1.28); the random
+#: policy 6.75. (Diverging to 0 deg, blind, scores 3.21: the depths span 0.5-2 m.)
+THRESHOLD_DEG = 4.0
+
+
+def example() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("ppo_vergence",
+                                                  REPO / "examples" / "ppo_vergence.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.slow
+def test_a_short_ppo_run_beats_the_random_policy(registry: Registry, tmp_path: Path) -> None:
+    started = time.perf_counter()
+    model_path = tmp_path / "ppo.zip"
+    example().train(timesteps=TIMESTEPS, seed=0, out=model_path)
+    trained = time.perf_counter() - started
+    scenario = load_scenario(REPO / "scenarios" / "ppo.toml", registry,
+                             overrides=[f"controllers.ppo.params.sb3_model={model_path}"])
+    medians = {job.label: run_job(job, registry=registry).metrics["test_median"]
+               for job in scenario.jobs() if job.label in ("ppo", "random")}
+    print(f"PPO {TIMESTEPS} steps: trained in {trained:.0f} s; test medians {medians}")
+    assert medians["random"] > 5.0
+    assert medians["ppo"] < THRESHOLD_DEG
+    assert medians["ppo"] < medians["random"] / 2
