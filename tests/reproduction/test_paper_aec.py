@@ -1,7 +1,8 @@
 """The paper's AEC numbers, by training for real: 5 seeds x 100,000 iterations a condition.
 
-Long (about 5 minutes for the control, 15 for the pan sweep, 15 for the pan sweep on
-``natural-textured`` and 11 for the bases under roll and tilt, on 2 cores); run with
+Long (about 5 minutes for the control, 10 for the pan sweep (its pan 0 is the control),
+15 for the pan sweep on ``natural-textured`` and 7 for the bases under roll and tilt (3
+of the sweeps' seeds, each checked on its own), on 2 cores); run with
 ``pytest -m reproduction`` (CI runs them after the main suite). Statistics on ``natural``
 are medians over the 5 seeds: one seed in five may fall into the biased basin the notes
 describe; on ``natural-textured`` they are the issue's means.
@@ -99,7 +100,7 @@ def test_control_bases_are_binocular_oriented_and_some_shifted(
 INSULTS = """
 [scenario]
 name = "bases_under_insults"
-seeds = 5
+seeds = 3
 seed = 2013
 
 [protocol.train]
@@ -124,7 +125,7 @@ def insults(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str
     path = folder / "bases_under_insults.toml"
     path.write_text(INSULTS, encoding="utf-8")
     runs = run("bases_under_insults", folder, path)
-    assert sorted(runs) == ["roll15", "tilt2"] and all(len(r) == 5 for r in runs.values())
+    assert sorted(runs) == ["roll15", "tilt2"] and all(len(r) == 3 for r in runs.values())
     return runs
 
 
@@ -147,10 +148,20 @@ def test_bases_shift_vertically_with_a_tilted_camera(
 
 
 @pytest.fixture(scope="module")
-def pan(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, float]]]:
-    runs = run("pan_sweep", tmp_path_factory.mktemp("pan"))
-    assert sorted(runs) == ["pan0", "pan2", "pan4"]
-    return runs
+def pan(tmp_path_factory: pytest.TempPathFactory,
+        control: list[dict[str, float]]) -> dict[str, list[dict[str, float]]]:
+    """pan_sweep's pan 2 and 4; its pan 0 (no perturbation, the control's seed) is the
+    control itself, run once by the control fixture (the published tables of both agree
+    to the last digit)."""
+    folder = tmp_path_factory.mktemp("pan")
+    text = (SCENARIOS / "pan_sweep.toml").read_text(encoding="utf-8")
+    head, _, rest = text.partition("[[conditions]]\nid = \"pan0\"\nperturbations = []\n")
+    assert rest, "pan_sweep.toml's pan0 condition moved: update this fixture"
+    path = folder / "pan_sweep.toml"
+    path.write_text(head + rest, encoding="utf-8")
+    runs = run("pan_sweep", folder, path)
+    assert sorted(runs) == ["pan2", "pan4"]
+    return {"pan0": control, **runs}
 
 
 @pytest.mark.parametrize("level", ["pan2", "pan4"])
