@@ -10,6 +10,7 @@ was at t. It serves the stimulus port (:mod:`vbench_icub.stimulus`) too.
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import json
 import signal
 import sys
@@ -28,6 +29,7 @@ from vbench_icub.images import ImageWriter, gray_to_rgb8
 
 VERGENCE_JOINT = 5
 POLL_S = 0.001  # how often the encoders are looked at
+STALL_DUMP_S = 5.0
 
 
 class StimulusServer:
@@ -107,7 +109,7 @@ class CameraFeeder:
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._warned: set[str] = set()
-        self.head = _open_head(yarp, f"{robot}/head", "/vbench/sim/cameras/head")
+        self.head = _open_head(yarp, f"{robot}/head", f"/vbench/sim{robot}/cameras/head")
         camera = backend.camera
         self._ports: dict[str, Any] = {}
         self._writers: dict[str, ImageWriter] = {}
@@ -136,6 +138,8 @@ class CameraFeeder:
         """Publish a stereo pair for each new encoder reading as it comes (at most ``fps``)."""
         last_stamp, last_publish = -1.0, -1.0
         while not self._stop.is_set():
+            # a loop stuck this long dumps every thread's stack into the log
+            faulthandler.dump_traceback_later(STALL_DUMP_S, exit=False)
             try:
                 vergence, stamp = self.head.encoder(VERGENCE_JOINT)
             except ComponentError as exc:  # the head is gone: publish nothing, say it once
@@ -149,6 +153,7 @@ class CameraFeeder:
                 self._publish(vergence, stamp, shown is not None)
                 last_stamp, last_publish = stamp, now
             self._stop.wait(POLL_S)
+        faulthandler.cancel_dump_traceback_later()
 
     def _publish(self, vergence: float, stamp: float, has_stimulus: bool) -> None:
         low, high = self._backend.vergence_limits
@@ -181,7 +186,8 @@ class CameraFeeder:
 def _open_head(yarp: Any, remote: str, local: str, timeout_s: float = 20.0) -> Head:
     """The head, once its yarpdev is up (waits for it)."""
     deadline = time.monotonic() + timeout_s
-    while not yarp.Network.exists(f"{remote}/rpc:i", True):
+    while not all(yarp.Network.exists(f"{remote}/{port}", True)
+                  for port in ("rpc:i", "command:i", "stateExt:o")):
         if time.monotonic() > deadline:
             raise RuntimeError(f"the head {remote} did not come up in {timeout_s:.0f} s")
         time.sleep(0.05)

@@ -1,16 +1,21 @@
 """A client of an iCub head's control board (``remote_controlboard``), failing loudly.
 
-Every failure is a :class:`ComponentError` naming the head's port.
+Every failure is a :class:`ComponentError` naming the head's port. A board that hangs
+would block a call forever (remote_controlboard's RPC has no timeout): calls to the
+board run in a worker thread and are given up after ``timeout_s``.
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import time
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 from vbench.api import ComponentError
 
 POLL_S = 0.001
+T = TypeVar("T")
 
 
 class Head:
@@ -34,6 +39,20 @@ class Head:
         self._axis_info = self._driver.viewIAxisInfo()
         self.axes = int(self._position.getAxes())
         self._value, self._stamp = yarp.DVector(1), yarp.DVector(1)
+        self._worker = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="head")
+        self._stuck = False
+
+    def _call(self, what: str, function: Callable[..., T], *args: Any) -> T:
+        """``function(*args)`` on the board, or ComponentError after ``timeout_s``."""
+        if self._stuck:
+            raise ComponentError(f"head {self.port}: stopped answering earlier")
+        future = self._worker.submit(function, *args)
+        try:
+            return future.result(self.timeout_s)
+        except concurrent.futures.TimeoutError:
+            self._stuck = True
+            raise ComponentError(f"head {self.port}: does not answer ({what} took more than "
+                                 f"{self.timeout_s:.2f} s)") from None
 
     def _joint(self, joint: int) -> None:
         if not 0 <= joint < self.axes:
@@ -41,30 +60,31 @@ class Head:
 
     def axis_name(self, joint: int) -> str:
         self._joint(joint)
-        return str(self._axis_info.getAxisName(joint))
+        return str(self._call("getAxisName", self._axis_info.getAxisName, joint))
 
     def limits(self, joint: int) -> tuple[float, float]:
         """The joint's position limits (deg)."""
         self._joint(joint)
         low, high = self._yarp.DVector(1), self._yarp.DVector(1)
-        if not self._limits.getLimits(joint, low, high):
+        if not self._call("getLimits", self._limits.getLimits, joint, low, high):
             raise ComponentError(f"head {self.port}: cannot read the limits of joint {joint}")
         return float(low[0]), float(high[0])
 
     def speed_limit(self, joint: int) -> float:
         """The joint's highest speed (deg/s), or 0 when the board gives none."""
         low, high = self._yarp.DVector(1), self._yarp.DVector(1)
-        if not self._limits.getVelLimits(joint, low, high):
+        if not self._call("getVelLimits", self._limits.getVelLimits, joint, low, high):
             return 0.0
         return float(high[0])
 
     def set_speed(self, joint: int, speed_deg_s: float) -> None:
-        if not self._position.setRefSpeed(joint, float(speed_deg_s)):
+        if not self._call("setRefSpeed", self._position.setRefSpeed, joint, float(speed_deg_s)):
             raise ComponentError(f"head {self.port}: refused the speed {speed_deg_s} of "
                                  f"joint {joint}")
 
     def move(self, joint: int, target_deg: float) -> None:
-        if not self._position.positionMove(joint, float(target_deg)):
+        if not self._call("positionMove", self._position.positionMove, joint,
+                          float(target_deg)):
             raise ComponentError(f"head {self.port}: does not answer a move of joint {joint}")
 
     def encoder(self, joint: int) -> tuple[float, float]:
@@ -84,7 +104,7 @@ class Head:
         """Poll until the joint's motion is done; return when that was seen (YARP clock)."""
         deadline = time.monotonic() + timeout_s
         while True:
-            if self._position.isMotionDone(joint):
+            if self._call("isMotionDone", self._position.isMotionDone, joint):
                 return float(self._yarp.now())
             if time.monotonic() > deadline:
                 self.encoder(joint)  # a head that stopped streaming says so first
@@ -105,6 +125,9 @@ class Head:
             time.sleep(POLL_S)
 
     def close(self) -> None:
+        """Close the board's ports (left to the process's end if a call hangs)."""
         if self._driver is not None:
-            self._driver.close()
+            if not self._stuck:
+                self._driver.close()
             self._driver = None
+            self._worker.shutdown(wait=not self._stuck)

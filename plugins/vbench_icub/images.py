@@ -40,12 +40,16 @@ class ImageWriter:
         self._count = 0
 
     def write(self, rgb: np.ndarray, stamp_s: float) -> None:
-        """Send ``rgb`` stamped ``stamp_s`` (waits for the previous write: no drop)."""
+        """Send ``rgb`` stamped ``stamp_s``.
+
+        Without waiting for the previous write: a reader still busy with it (or one that
+        went away mid-transfer) misses this frame instead of holding up every reader.
+        """
         self.pixels[...] = rgb
         self._count += 1
         self._port.setEnvelope(self._yarp.Stamp(self._count, stamp_s))
         self._port.prepare().copy(self._image)
-        self._port.write(True)
+        self._port.write(False)
 
 
 class ImageReader:

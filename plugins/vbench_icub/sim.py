@@ -123,9 +123,10 @@ def _start_head(yarp: Any, options: SimOptions, prefix: Path, env: dict[str, str
     child = Child("head", [yarp_env.executable("yarpdev", prefix), "--from", str(HEAD_CONFIG),
                            "--name", name], env, logs / "head.log")
     _announce(child, f"yarpdev {name}", say)
-    wait_until(lambda: bool(yarp.Network.exists(f"{name}/rpc:i", True)), child,
-               f"port {name}/rpc:i", options.startup_timeout_s)
-    head = Head(yarp, name, "/vbench/sim/setup/head")
+    ports = [f"{name}/{port}" for port in ("rpc:i", "command:i", "state:o", "stateExt:o")]
+    wait_until(lambda: all(yarp.Network.exists(port, True) for port in ports), child,
+               f"ports {', '.join(ports)}", options.startup_timeout_s)
+    head = Head(yarp, name, f"/vbench/sim{options.robot}/setup/head")
     try:
         for joint in range(JOINTS):
             head.set_speed(joint, options.speed_deg_s)

@@ -24,6 +24,7 @@ from icub_rig import NetNamespace, Processes
 from vbench_icub import yarp_env
 
 SERVER_PORT = 10000
+SIM_ARGS = ("--fps", "100", "--speed", "100")
 
 
 @dataclass
@@ -123,12 +124,29 @@ def start_sim(processes: Processes, *args: str, timeout_s: float = 90.0) -> Sim:
             return sim
 
 
+@pytest.fixture(scope="session")
+def shared_sim(yarp_network: YarpNetwork, tmp_path_factory: pytest.TempPathFactory
+               ) -> Iterator[Sim]:
+    """A simulated iCub (/icubSim) for the tests that leave it running as they found it."""
+    processes = Processes(yarp_network.netns, yarp_network.env,
+                          tmp_path_factory.mktemp("shared-sim-logs"))
+    try:
+        yield start_sim(processes, *SIM_ARGS)
+    finally:
+        with contextlib.suppress(Exception):
+            processes.close()
+
+
 @pytest.fixture
 def sim(yarp_network: YarpNetwork, tmp_path: Path) -> Iterator[Sim]:
-    """A fresh simulated iCub (/icubSim) for this test, stopped afterwards."""
+    """A simulated iCub of this test's own (to kill or stop parts of), stopped afterwards.
+
+    It runs as /icubSim too: the shared one, if started, must not run meanwhile.
+    """
     processes = Processes(yarp_network.netns, yarp_network.env, tmp_path / "sim-logs")
     try:
-        yield start_sim(processes, "--fps", "100", "--speed", "100")
+        yield start_sim(processes, "--robot", "/icubOwn", "--stimulus-port",
+                        "/vbench/own/stimulus:i", *SIM_ARGS)
     finally:
         with contextlib.suppress(Exception):
             processes.close()

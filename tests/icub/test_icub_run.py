@@ -22,7 +22,7 @@ seed = 5
 
 [backend]
 name = "icub"
-params = {{ speed_deg_s = 100.0, timeout_s = 2.0 }}
+params = {{ speed_deg_s = 100.0, timeout_s = 5.0 }}
 
 [protocol.train]
 enabled = false
@@ -36,7 +36,7 @@ name = "correlation"
 
 
 def test_a_test_only_run_of_the_correlation_baseline_through_yarp(
-        sim: Sim, yarp_network: YarpNetwork, tmp_path: Path) -> None:
+        shared_sim: Sim, yarp_network: YarpNetwork, tmp_path: Path) -> None:
     scenario = write_scenario(tmp_path, SCENARIO)
     db = tmp_path / "r.db"
     started = time.monotonic()

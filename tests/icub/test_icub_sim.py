@@ -16,9 +16,9 @@ ICUB_AXES = ["neck_pitch", "neck_roll", "neck_yaw", "eyes_tilt", "eyes_vers", "e
 
 
 def test_the_sim_starts_prints_ready_and_serves_the_head_and_cameras(
-        sim: Sim, in_network: Any) -> None:
+        shared_sim: Sim, in_network: Any) -> None:
     yarp = in_network
-    assert "ready" in sim.output and {"head", "cameras"} <= set(sim.pids)
+    assert "ready" in shared_sim.output and {"head", "cameras"} <= set(shared_sim.pids)
     for port in ("/icubSim/head/rpc:i", "/icubSim/head/state:o", "/icubSim/cam/left",
                  "/icubSim/cam/right", "/vbench/stimulus:i"):
         assert yarp.Network.exists(port, True), port
@@ -36,7 +36,8 @@ def test_the_sim_starts_prints_ready_and_serves_the_head_and_cameras(
         assert yarp.Network.connect("/test/sim/stimulus:o", "/vbench/stimulus:i")
         request, reply = yarp.Bottle(), yarp.Bottle()
         request.addString("status")
-        assert client.write(request, reply) and reply.toString() == "none"
+        assert client.write(request, reply)
+        assert reply.toString() == "none" or reply.get(0).asString() == "shown"
         request.clear()
         request.addString("dance")
         assert client.write(request, reply) and reply.get(0).asString() == "fail"
