@@ -28,6 +28,7 @@ from vbench.geometry import Box, CameraModel
 __all__ = [
     "COMMAND_PROBE",
     "PAPER_ACTIONS_DEG",
+    "THREAD_VARIABLES",
     "Backend",
     "BackendContext",
     "BackendRegistrar",
@@ -329,6 +330,11 @@ class JobOutcome:
 
 #: ``on_progress(key, phase, done, total)``.
 ProgressSink = Callable[[str, str, int, int], None]
+
+#: The environment variables an executor sets to "1" in its workers before they import
+#: numpy or numba: one job, one thread (results must not depend on the executor).
+THREAD_VARIABLES: tuple[str, ...] = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+                                     "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
 JobT = TypeVar("JobT", bound=RunnableJob)
 

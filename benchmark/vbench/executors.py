@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
+from vbench.api import THREAD_VARIABLES as THREAD_VARIABLES
 from vbench.api import (
     Executor,
     ExecutorContext,
@@ -33,8 +34,6 @@ from vbench.api import (
 )
 from vbench.hookspecs import hookimpl
 
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
-                    "NUMBA_NUM_THREADS")
 #: How many times a job whose worker died is run again before it is failed.
 RETRIES_AFTER_DEATH = 1
 
