@@ -1,7 +1,10 @@
 """Train Stable-Baselines3 PPO on vbench/Vergence-v0 (reward: minus the vergence error).
 
-    python examples/ppo_vergence.py --timesteps 60000 --out examples/models/ppo_vergence.zip
+    python examples/ppo_vergence.py --out examples/models/ppo_vergence.zip   # 400k steps
     vbench run scenarios/ppo.toml      # scores it beside the correlation baseline
+
+Measured on 2 CPU cores (docs/gym.md): 100k steps reach a test median of 2.8 deg, 400k
+(about 10 minutes) 1.3 deg; the random policy scores 6.7.
 
 The policy is an MLP over both central 128 px windows reduced twice by the Gaussian
 pyramid (2 x 32 x 32); ``scenarios/ppo.toml`` gives the ``policy`` controller the same
@@ -27,7 +30,7 @@ import vbench.gym  # noqa: F401 - registers vbench/Vergence-v0 and its variants
 LAYOUT: dict[str, Any] = {"observation": "stereo", "window": 128, "levels": 2}
 
 
-def train(env_id: str = "vbench/Vergence-v0", timesteps: int = 60_000, seed: int = 0,
+def train(env_id: str = "vbench/Vergence-v0", timesteps: int = 400_000, seed: int = 0,
           envs: int = 4, out: Path | None = None, **env_kwargs: Any) -> PPO:
     """PPO on ``envs`` copies of ``env_id`` (seeds ``seed`` .. ``seed + envs - 1``)."""
     torch.manual_seed(seed)
@@ -65,7 +68,7 @@ def test_median(model: PPO, env_id: str = "vbench/Vergence-v0", **env_kwargs: An
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--env", default="vbench/Vergence-v0")
-    parser.add_argument("--timesteps", type=int, default=60_000)
+    parser.add_argument("--timesteps", type=int, default=400_000)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--envs", type=int, default=4)
     parser.add_argument("--out", type=Path, default=Path("examples/models/ppo_vergence.zip"))
