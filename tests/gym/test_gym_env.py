@@ -105,7 +105,8 @@ def test_reset_seed_walks_the_stimuli_of_the_job_with_that_seed(registry: Regist
     env = gym.make("vbench/Vergence-v0", **SHORT, perturbations=perturbations, phase=phase,
                    episode_stimuli=4)
     rng = np.random.default_rng(7)
-    actions = [int(a) for a in rng.integers(0, 11, size=100)]
+    iterations = SHORT["protocol"][phase]["iterations"]
+    actions = [int(a) for a in rng.integers(0, 11, size=iterations)]
     observations, errors = [], []
     observation, info = env.reset(seed=seed_index)
     for action in actions:
