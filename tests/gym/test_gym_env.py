@@ -271,3 +271,18 @@ def test_render_shows_both_windows() -> None:
 def test_the_module_prefixed_id_imports_vbench_gym() -> None:
     env = gym.make("vbench.gym:vbench/Vergence-pan2-v0")
     assert isinstance(env.unwrapped, VergenceEnv)
+
+
+def test_an_onset_skipped_by_an_early_reset_takes_effect_on_the_next_stimulus() -> None:
+    env = gym.make("vbench/Vergence-v0", **SHORT,
+                   perturbations=[{"name": "pan", "params": {"angle": 4.0}, "onset": 55}])
+    _, info = env.reset(seed=0)
+    for _ in range(5):
+        assert info["error_deg"] == info["error_raw_deg"]  # the pan is not on yet
+        for _ in range(10):
+            env.step(5)
+        _, info = env.reset()
+    for _ in range(3):
+        env.step(5)  # iteration 53: left before the onset at 55
+    _, info = env.reset()
+    assert info["iteration"] == 60 and info["error_deg"] != info["error_raw_deg"]

@@ -93,7 +93,7 @@ class VergenceEnv(gym.Env[Observation, Any]):
         self._eyes: Eyes | None = None
         self._coder_eyes: Eyes | None = None
         self._coder: IntrinsicReward | None = None
-        self._onsets: set[int] = set()
+        self._pending: list[int] = []
         self._clip_warned = False
         self._frame: StereoFrame | None = None
         self._done = True
@@ -115,7 +115,9 @@ class VergenceEnv(gym.Env[Observation, Any]):
             self._coder_eyes = (self._eyes if self._coder.frame_size == self.layout.frame_size
                                 else Eyes(parts.backend, scheduled, self._coder.frame_size))
         training = self.phase == "train"
-        self._onsets = {item.onset for item in scheduled} if training else set()
+        # the onsets still to come (those at 0 are on from the start)
+        self._pending = sorted({item.onset for item in scheduled if item.onset > 0}
+                               if training else set())
         for eyes in {id(e): e for e in (self._eyes, self._coder_eyes) if e}.values():
             eyes.set_iteration(0 if training else None)
         self._schedule_rng = np.random.default_rng(seeds.schedule if training else seeds.test)
@@ -144,10 +146,15 @@ class VergenceEnv(gym.Env[Observation, Any]):
         self._apply_onsets(new_stimulus=True)
 
     def _apply_onsets(self, new_stimulus: bool) -> bool:
-        """Switch on the insults whose onset is this iteration; re-aim at the target then."""
+        """Switch on the insults whose onset has come; re-aim at the target then.
+
+        (An onset inside a stimulus that an early ``reset()`` left takes effect on the
+        next stimulus, as it would have in vbench's loop by then.)
+        """
         assert self._eyes is not None
-        onset = self._iteration in self._onsets
+        onset = bool(self._pending) and self._pending[0] <= self._iteration
         if onset:
+            self._pending = [o for o in self._pending if o > self._iteration]
             for eyes in {id(e): e for e in (self._eyes, self._coder_eyes) if e}.values():
                 eyes.set_iteration(self._iteration)
         if new_stimulus or onset:
