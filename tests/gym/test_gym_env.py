@@ -286,3 +286,25 @@ def test_an_onset_skipped_by_an_early_reset_takes_effect_on_the_next_stimulus() 
         env.step(5)  # iteration 53: left before the onset at 55
     _, info = env.reset()
     assert info["iteration"] == 60 and info["error_deg"] != info["error_raw_deg"]
+
+
+def test_the_intrinsic_coder_can_start_from_a_stored_state(registry: Registry,
+                                                           tmp_path: Path) -> None:
+    from vbench.api import ControllerContext
+
+    small = {"bases": 32, "pursuit_steps": 4}
+    spec = registry.get("controller", "aec")
+    seed = np.random.SeedSequence(9)
+    stored = spec.build(spec.validate(small), ControllerContext(np.random.default_rng(seed),
+                                                                seed))
+    stored.save_state(tmp_path / "seed0.npz")
+
+    def rewards(params: dict[str, Any]) -> list[float]:
+        env = gym.make("vbench/Vergence-v0", reward="intrinsic",
+                       intrinsic={"params": params, "learn": False})
+        env.reset(seed=0)
+        return [float(env.step(5)[1]) for _ in range(3)]
+
+    from_state = rewards({**small, "init_state": str(tmp_path / "seed{seed}.npz")})
+    assert from_state == rewards({**small, "init_state": str(tmp_path / "seed0.npz")})
+    assert from_state != rewards(small)

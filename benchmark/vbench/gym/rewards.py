@@ -3,7 +3,8 @@
 The intrinsic reward is minus the sum of the reconstruction errors a coder reports
 (every ``error_*`` value of its diagnostics or probe; the AEC's ``error_coarse`` and
 ``error_fine``). The coder is any registered controller (``aec`` by default) built with
-the given params (e.g. ``init_state`` to start from a stored state). With
+the given params (e.g. ``init_state`` to start from a stored state; ``{seed}`` in its
+path becomes the seed index). With
 ``learn=True`` its bases learn from every frame the agent sees (the controller acts in
 training mode, its policy frozen, and its action is ignored); with ``learn=False`` it
 is frozen and only probed.
@@ -17,6 +18,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from vbench import startfiles
 from vbench.api import ComponentError, Controller, ControllerContext, StereoFrame
 from vbench.plugins import Registry
 
@@ -50,8 +52,10 @@ class IntrinsicReward:
         params = dict(config.params)
         if config.learn and "freeze_policy" in spec.params.model_fields:
             params["freeze_policy"] = True
-        built = spec.build(spec.parse(params, f"intrinsic.params ({config.coder})"),
-                           ControllerContext(np.random.default_rng(seed), seed, seed_index))
+        validated = spec.parse(params, f"intrinsic.params ({config.coder})")
+        validated = startfiles.for_seed(validated, seed_index)  # '{seed}' in a start path
+        context = ControllerContext(np.random.default_rng(seed), seed, seed_index)
+        built = spec.build(validated, context)
         if not isinstance(built, Controller) or built.observation_size is None:
             raise ComponentError(f"intrinsic: '{config.coder}' is not a controller that "
                                  f"looks at the images")
