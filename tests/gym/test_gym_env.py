@@ -47,6 +47,16 @@ def test_check_env_passes_without_warnings(env_id: str) -> None:
         env.close()
 
 
+@pytest.mark.parametrize("kwargs", [
+    {"observation": "multiscale", "levels": 3},
+    {"reward": "intrinsic", "intrinsic": {"params": {"bases": 32, "pursuit_steps": 4}}},
+], ids=["multiscale", "intrinsic"])
+def test_check_env_passes_for_the_other_layouts_and_rewards(kwargs: dict[str, Any]) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(gym.make("vbench/Vergence-v0", **kwargs).unwrapped)
+
+
 def test_spaces_and_info() -> None:
     env = gym.make("vbench/Vergence-v0")
     assert env.observation_space == gym.spaces.Box(0.0, 1.0, (2, 128, 128), np.float32)
