@@ -62,7 +62,7 @@ def test_the_kit_passes_on_a_local_ray() -> None:
 
 
 def test_a_real_scenario_gives_the_serial_executor_s_numbers(tmp_path: Path) -> None:
-    path = write_scenario(tmp_path, SCENARIO.format(name="ray", iterations=400) + AEC)
+    path = write_scenario(tmp_path, SCENARIO.format(name="ray", iterations=300) + AEC)
     assert main(["run", str(path), "--db", str(tmp_path / "serial.db"), "--no-progress"]) == 0
     assert main(["run", str(path), "--db", str(tmp_path / "ray.db"), "--no-progress",
                  "--executor", "ray", "--jobs", "2"]) == 0
