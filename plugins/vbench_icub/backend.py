@@ -151,8 +151,9 @@ class IcubBackend(Backend):
         p = self.params
         low, high = self.vergence_limits
         wanted = float(vergence_deg) if math.isfinite(vergence_deg) else self._vergence
-        target = min(max(wanted, low), high)
-        target = min(max(target, self._vergence - p.max_step_deg), self._vergence + p.max_step_deg)
+        # one step at most, then the limits, which win (a robot may start out of range)
+        step = min(max(wanted, self._vergence - p.max_step_deg), self._vergence + p.max_step_deg)
+        target = min(max(step, low), high)
         try:
             self._head.move(p.vergence_joint, target)
             if p.wait == "motion_done":

@@ -17,6 +17,7 @@ from vbench.api import ComponentError, Texture
 from vbench.testing import check_backend
 from vbench.testing.checks import component
 from vbench_icub.backend import IcubBackend
+from vbench_icub.head import Head
 from vbench_icub.params import IcubParams
 
 TEXTURE = Texture("noise", random_texture(256, seed=3))
@@ -94,6 +95,18 @@ def test_a_command_of_1e6_deg_is_clipped(shared_sim: Sim, in_network: Any) -> No
         assert stepped.set_vergence(1e6) == pytest.approx(3.0)
     finally:
         stepped.close()
+    head = Head(in_network, "/icubSim/head", "/test/clip/head")  # out of vbench's range
+    try:
+        head.move(5, 40.0)
+        head.wait_motion_done(5, 5.0)
+    finally:
+        head.close()
+    far = IcubBackend(IcubParams(speed_deg_s=100.0, max_step_deg=3.0, timeout_s=5.0))
+    try:
+        assert far.vergence_deg == pytest.approx(40.0)
+        assert far.set_vergence(39.0) == pytest.approx(20.0)  # the limits win over the step
+    finally:
+        far.close()
 
 
 def test_a_killed_head_stops_the_run_naming_its_port(sim: Sim, own_backend: IcubBackend) -> None:
