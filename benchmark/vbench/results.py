@@ -215,8 +215,9 @@ class ResultStore:
                                  "excluded.pid, claimed_at = excluded.claimed_at, heartbeat "
                                  "= excluded.heartbeat", (job_key, host, pid, _now(), now))
             self._db.execute("COMMIT")
-        except BaseException:
-            self._db.execute("ROLLBACK")
+        except BaseException:  # an error, or Ctrl-C: whatever was begun is undone
+            if self._db.in_transaction:
+                self._db.rollback()
             raise
         return free
 

@@ -12,7 +12,7 @@ import signal
 import sqlite3
 import subprocess
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -180,50 +180,73 @@ def make_executor(registry: Registry, choice: ExecutorChoice) -> Executor:
 def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
                  executor: Executor | None = None, console: Console | None = None,
                  show_progress: bool = True) -> RunSummary:
-    """Run every unfinished job of ``scenario``; store each outcome as it arrives.
+    """Run every unfinished job of ``scenario``; store each outcome as it arrives."""
+    return run_scenarios([scenario], store, registry, executor=executor, console=console,
+                         show_progress=show_progress)
+
+
+def run_scenarios(scenarios: Sequence[Scenario], store: ResultStore, registry: Registry, *,
+                  executor: Executor | None = None, console: Console | None = None,
+                  show_progress: bool = True) -> RunSummary:
+    """Run every unfinished job of the scenarios, as one batch in one executor (their jobs
+    in order, several at a time); store each outcome as it arrives.
 
     Components are built from ``registry`` by an in-process executor, and from the
     installed entry points in the workers of any other.
     """
     runner = executor or make_executor(registry, ExecutorChoice())
     console = console or Console(stderr=True, soft_wrap=True)
-    jobs = scenario.jobs()
     finished = store.finished_keys()
-    todo = [job for job in jobs if job.key not in finished]
-    summary = RunSummary(total=len(jobs), skipped=len(jobs) - len(todo))
-    console.print(f"[bold]{scenario.name}[/]: {len(jobs)} job(s) "
-                  f"({len(scenario.conditions)} condition(s) x controllers x "
-                  f"{scenario.seeds} seed(s)); {summary.skipped} already finished")
+    summary = RunSummary(total=0, skipped=0)
+    todo: list[JobSpec] = []
+    provenances: dict[str, Provenance] = {}
+    revision = git_revision()
+    for scenario in scenarios:
+        jobs = scenario.jobs()
+        mine = [job for job in jobs if job.key not in finished]
+        summary.total += len(jobs)
+        summary.skipped += len(jobs) - len(mine)
+        console.print(f"[bold]{scenario.name}[/]: {len(jobs)} job(s) "
+                      f"({len(scenario.conditions)} condition(s) x controllers x "
+                      f"{scenario.seeds} seed(s)); {len(jobs) - len(mine)} already finished")
+        provenance = Provenance(scenario.path, revision)
+        provenances.update((job.key, provenance) for job in mine)
+        todo += mine
     if not todo:
         return summary
     run_job = functools.partial(execute, registry=registry) if runner.in_process else execute
-    provenance = Provenance(scenario.path, git_revision())
     by_key = {job.key: job for job in todo}
 
-    titles = {job.key: job.title for job in todo}
+    titles = {job.key: _title(job, len(scenarios)) for job in todo}
     with progress_view(console, len(todo), titles, show_progress) as view, \
             _Claims(store, todo, lambda job: view.finish(job.key)) as claims:
 
         def on_outcome(outcome: JobOutcome) -> None:
             job = by_key[outcome.key]
+            title = titles[job.key]
             view.finish(job.key)
             claims.done(job.key)
             with deferred_interrupts(), _storing(store, job):
                 if outcome.error is None and isinstance(outcome.result, JobResult):
-                    _store_result(store, job, outcome.result, provenance, console)
+                    _store_result(store, job, outcome.result, provenances[job.key], console)
                     summary.finished += 1
-                    console.print(f"[green]done[/] {job.title}: {_headline(outcome.result)} "
+                    console.print(f"[green]done[/] {title}: {_headline(outcome.result)} "
                                   f"({outcome.result.duration_s:.1f} s)")
                     _warn_absurd_actions(console, job, outcome.result)
                 else:
-                    store.record_failed(job, provenance, outcome.error or "failed",
+                    store.record_failed(job, provenances[job.key], outcome.error or "failed",
                                         outcome.traceback)
                     summary.failed += 1
-                    console.print(f"[red]failed[/] {job.title}: {outcome.error}")
+                    console.print(f"[red]failed[/] {title}: {outcome.error}")
 
         runner.run(claims, run_job, on_outcome, view.update)
     summary.elsewhere = claims.taken_elsewhere
     return summary
+
+
+def _title(job: JobSpec, scenarios: int) -> str:
+    """A job's name in messages: its scenario too when several run together."""
+    return f"{job.scenario}: {job.title}" if scenarios > 1 else job.title
 
 
 def _store_result(store: ResultStore, job: JobSpec, result: JobResult,

@@ -14,7 +14,7 @@ import itertools
 import json
 import re
 import tomllib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -87,8 +87,13 @@ def read_toml(path: Path) -> dict[str, Any]:
         raise ScenarioError(f"{path}: invalid TOML: {exc}") from None
 
 
-def load_scenario(path: str | Path, registry: Registry,
-                  overrides: Sequence[str] = ()) -> Scenario:
+#: Whether a missing start file will be produced before the scenario runs (by an earlier
+#: scenario of the same command): then it is not an error yet.
+Produced = Callable[[Path], bool]
+
+
+def load_scenario(path: str | Path, registry: Registry, overrides: Sequence[str] = (),
+                  produced: Produced | None = None) -> Scenario:
     """Read, override, validate and expand a scenario file."""
     source = Path(path)
     raw = read_toml(source)
@@ -98,11 +103,13 @@ def load_scenario(path: str | Path, registry: Registry,
             set_dotted(raw, key, value)
         except ScenarioError as exc:
             raise ScenarioError(f"{source}: --set {text}: {exc}") from None
-    return build_scenario(raw, registry, source=str(source), overrides=tuple(overrides))
+    return build_scenario(raw, registry, source=str(source), overrides=tuple(overrides),
+                          produced=produced)
 
 
 def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<scenario>",
-                   overrides: tuple[str, ...] = ()) -> Scenario:
+                   overrides: tuple[str, ...] = (), produced: Produced | None = None
+                   ) -> Scenario:
     """Validate a parsed scenario document and expand it."""
     try:
         document = _validate_document(raw, source, "")
@@ -121,7 +128,7 @@ def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<s
         seen.add(condition_id)
         try:
             resolved = _resolve(_validate_document(condition_raw, source, where), registry,
-                                document.scenario.seeds)
+                                document.scenario.seeds, produced)
         except _Problems as exc:
             problems.extend(f"{source}{where}: {line}" for line in exc.lines)
             continue
@@ -264,7 +271,8 @@ def _component_slug(component: dict[str, Any]) -> str:
 
 # --- components --------------------------------------------------------------------------
 
-def _resolve(document: ScenarioDocument, registry: Registry, seeds: int) -> ConditionSpec:
+def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
+             produced: Produced | None = None) -> ConditionSpec:
     """A condition's components, each one's params validated by its plugin."""
     problems: list[str] = []
 
@@ -282,7 +290,8 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int) -> Cond
             return None
         absent: dict[str, list[str]] = {}
         for key, path in startfiles.missing(params, seeds):
-            absent.setdefault(key, []).append(path)
+            if produced is None or not produced(Path(path)):
+                absent.setdefault(key, []).append(path)
         for key, paths in absent.items():
             more = f" (and {len(paths) - 1} more of the {seeds} seeds)" if len(paths) > 1 else ""
             problems.append(f"{location}.params.{key}: no such file: {paths[0]}{more}")

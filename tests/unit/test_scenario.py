@@ -285,8 +285,10 @@ def control_states(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 def test_the_shipped_scenarios_validate(registry: Registry, control_states: Path) -> None:
     from support import SCENARIOS
 
-    files = sorted(SCENARIOS.glob("*.toml"))
-    assert files
+    from vbench.suite import scenario_files
+
+    files = scenario_files(sorted(SCENARIOS.glob("*.toml")))  # suites expanded
+    assert len(files) >= 17
     for path in files:
         assert load_scenario(path, registry).jobs()
 

@@ -1,26 +1,35 @@
-"""``vbench validate FILE``: check a scenario without running it."""
+"""``vbench validate FILE...``: check scenarios (or suites) without running them."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
 
-from vbench.commands.options import set_option
+from vbench.commands.options import db_option, set_option
 from vbench.plugins import default_registry
-from vbench.scenario import load_scenario
+from vbench.suite import plan, scenario_files
 
 
 @click.command()
-@click.argument("scenario_file", type=click.Path(dir_okay=False))
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @set_option
-def validate(scenario_file: str, overrides: tuple[str, ...]) -> int:
-    """Validate SCENARIO_FILE (schema, plugins, parameters) and list its jobs."""
-    scenario = load_scenario(scenario_file, default_registry(), overrides)
-    jobs = scenario.jobs()
-    controllers = sorted({job.label for job in jobs})
-    click.echo(f"{scenario_file}: ok: scenario '{scenario.name}', "
-               f"{len(scenario.conditions)} condition(s), {len(controllers)} controller(s), "
-               f"{scenario.seeds} seed(s) -> {len(jobs)} job(s)")
-    for condition in scenario.conditions:
-        click.echo(f"  condition {condition.id}")
-    click.echo(f"  controllers: {', '.join(controllers)}")
+@db_option
+def validate(files: tuple[str, ...], overrides: tuple[str, ...], db: str) -> int:
+    """Validate FILES (schema, plugins, parameters, start files) and list their jobs.
+
+    --db says where the results would go: a start file an earlier scenario of the same
+    command would store there is taken as coming."""
+    registry = default_registry()
+    for item in plan(scenario_files(files), registry, overrides, Path(db).parent / "artifacts"):
+        scenario = item.scenario
+        jobs = scenario.jobs()
+        controllers = sorted({job.label for job in jobs})
+        click.echo(f"{item.path}: ok: scenario '{scenario.name}', "
+                   f"{len(scenario.conditions)} condition(s), {len(controllers)} controller(s), "
+                   f"{scenario.seeds} seed(s) -> {len(jobs)} job(s)"
+                   + (" (starts from an earlier scenario's files)" if item.deferred else ""))
+        for condition in scenario.conditions:
+            click.echo(f"  condition {condition.id}")
+        click.echo(f"  controllers: {', '.join(controllers)}")
     return 0
