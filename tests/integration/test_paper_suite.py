@@ -4,6 +4,7 @@ leaderboard` then regenerates a table for each."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -22,7 +23,8 @@ def test_the_shortened_paper_runs_from_one_command(tmp_path: Path) -> None:
                          text=True, timeout=1800)
     assert run.returncode == 0, run.stderr[-3000:]
     assert " 0 failed, 0 skipped (already finished) in 17 scenarios" in run.stderr
-    assert run.stderr.index("done control: ") < run.stderr.index("started adaptation: ")
+    adaptation = re.search(r"^adaptation: \d+ job", run.stderr, re.M)
+    assert adaptation and run.stderr.index("done control: ") < adaptation.start()
     board = subprocess.run([sys.executable, "-m", "vbench", "leaderboard", "--out", "board",
                             "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
                            timeout=600)
