@@ -1,7 +1,6 @@
-"""Acquiring Ray for one run: a local instance on 127.0.0.1, or a cluster joined.
-
-Only what :func:`acquire` started (or joined) is shut down after the run; a Ray that
-this process had already initialised is used as it is and left running.
+"""Acquiring Ray for one run, in the driver process: a local instance on 127.0.0.1, or
+a cluster joined; shut down (or left) when the run ends. Ray's usage statistics are off
+and its logs stay in its session folder.
 """
 
 from __future__ import annotations
@@ -50,10 +49,6 @@ def import_ray() -> ModuleType:
 def acquire(params: RayParams, workers: int) -> Iterator[RaySession]:
     """Start or join Ray as ``params`` say; shut down on leaving what was started here."""
     ray = import_ray()
-    if ray.is_initialized():
-        yield RaySession(ray, "the Ray this process had joined", _gcs(ray),
-                         {"env_vars": ONE_THREAD})
-        return
     address = params.address or os.environ.get("RAY_ADDRESS") or None
     if address is None:
         with _environment({**QUIET_ENVIRONMENT, **ONE_THREAD}), _loopback_kept(True):

@@ -72,12 +72,13 @@ def pool(cpus: int) -> ProcessPoolExecutor:
 
 @pytest.mark.benchmark(group="ray")
 def test_ray_efficiency_on_1_and_2_cpus(benchmark, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    """8 AEC jobs (planar, 2,000 iterations each) on 1, then 2 CPUs of a local Ray:
-    efficiency = speed-up / CPUs, with Ray's start-up and without it."""
+    """8 AEC jobs (planar, 1,000 iterations each) on 1, then 2 CPUs of a local Ray:
+    efficiency = speed-up / CPUs, with Ray's start-up and without it; and the process
+    pool's on the same jobs, the ceiling the machine allows at the time."""
     if benchmark.disabled:  # one local Ray, two short jobs
         benchmark.pedantic(wall_s, (ray(2), jobs(tmp_path, 2, 200, "random")), rounds=1)
         return
-    todo = jobs(tmp_path, 8, 2000)
+    todo = jobs(tmp_path, 8, 1000)
     empty = jobs(tmp_path, 1, 100, "random")
     figures: dict[str, float] = {}
 
@@ -85,11 +86,14 @@ def test_ray_efficiency_on_1_and_2_cpus(benchmark, tmp_path: Path) -> None:  # t
         figures["start_s"] = wall_s(ray(1), empty)  # a local Ray up and down, one tiny job
         figures["one_cpu_s"] = wall_s(ray(1), todo)
         figures["two_cpus_s"] = wall_s(ray(2), todo)
+        figures["pool_one_cpu_s"] = wall_s(pool(1), todo)  # the same machine's ceiling
+        figures["pool_two_cpus_s"] = wall_s(pool(2), todo)
 
     benchmark.pedantic(measure, rounds=1, iterations=1)
     speed_up = figures["one_cpu_s"] / figures["two_cpus_s"]
     work = [figures[name] - figures["start_s"] for name in ("one_cpu_s", "two_cpus_s")]
     figures.update(efficiency=speed_up / 2, efficiency_without_start=work[0] / work[1] / 2,
+                   pool_efficiency=figures["pool_one_cpu_s"] / figures["pool_two_cpus_s"] / 2,
                    load_average=os.getloadavg()[0])
     benchmark.extra_info.update(figures)
     print({name: round(value, 3) for name, value in figures.items()})
