@@ -131,3 +131,16 @@ def test_without_ray_installed_the_executor_says_what_to_install(
         RayExecutor(RayParams(), ExecutorContext()).run(
             iter(load_scenario(path, default_registry()).jobs()), execute,
             lambda outcome: None, lambda *message: None)
+
+
+@pytest.mark.parametrize("address", ["auto", "ray://head:10001", "10.0.0.5:6379",
+                                     "[::1]:6379", "localhost:6379"])
+def test_the_address_forms_ray_takes_are_accepted(address: str) -> None:
+    assert RayParams(address=address).address == address
+
+
+@pytest.mark.parametrize("address", ["nowhere", "head:0", "head:99999", "http://head:6379",
+                                     "ray://head"])
+def test_other_addresses_are_refused(address: str) -> None:
+    with pytest.raises(ValueError, match="expected 'auto'"):
+        RayParams(address=address)
