@@ -136,19 +136,24 @@ def test_a_worker_killed_mid_job_is_retried_to_the_same_numbers(
     assert snapshot(tmp_path / "ray.db") == serial(path, tmp_path / "serial.db")
 
 
-def test_a_job_whose_plugin_raises_fails_alone(two_nodes: Cluster, plugin_env: dict[str, str],
-                                               tmp_path: Path) -> None:
+def test_a_job_whose_plugin_raises_or_kills_its_worker_fails_alone(
+        two_nodes: Cluster, plugin_env: dict[str, str], tmp_path: Path) -> None:
     text = SCENARIO.format(seeds=1, iterations=2000) + (
-        '\n[[controllers]]\nname = "steady"\nparams = { step_deg = 0.5, crash_at = 300 }\n')
+        '\n[[controllers]]\nname = "steady"\nparams = { step_deg = 0.5, crash_at = 300 }\n'
+        '\n[[controllers]]\nname = "steady"\nlabel = "dies"\nparams = { die_at = 300 }\n')
     path = write_scenario(tmp_path, text)
     db = tmp_path / "ray.db"
     run = ray_run(plugin_env, two_nodes.address, path, db, "--no-progress")
     assert run.end() == 1, run.log  # RunFailed: a job failed
-    assert "1 finished, 1 failed" in run.log and "Traceback" not in run.log
+    assert "1 finished, 2 failed" in run.log and "Traceback" not in run.log
     with ResultStore(db) as store:
         runs = {run.controller: run for run in store.runs()}
-        assert runs["random"].status == "finished" and runs["steady"].status == "failed"
-        assert "crashed on purpose at step 300" in (runs["steady"].error or "")
+    assert runs["random"].status == "finished"
+    assert runs["steady"].status == runs["dies"].status == "failed"
+    assert "crashed on purpose at step 300" in (runs["steady"].error or "")
+    # os._exit in the job, on its first run and on Ray's retry (max_retries = 1)
+    assert "a Ray worker process died while running this job, 2 time(s)" in (
+        runs["dies"].error or ""), runs["dies"].error
 
 
 def test_the_head_gone_mid_run_is_a_clear_error_and_a_rerun_completes(
