@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from vbench.api import Backend, ComponentError, Texture
+from vbench.components import build_backend
 from vbench_icub import stimulus, yarp_env
 from vbench_icub.head import Head
 from vbench_icub.images import ImageWriter, gray_to_rgb8
@@ -204,8 +205,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--stimulus-port", default=stimulus.DEFAULT_PORT)
     args = parser.parse_args(argv)
 
-    from vbench_icub.core_bridge import build_backend
-
+    if args.backend == "icub":
+        parser.error("the simulated iCub cannot render its cameras with the icub backend "
+                     "itself: pick a simulator (e.g. planar)")
     backend = build_backend(args.backend, json.loads(args.backend_params))
     yarp = yarp_env.import_yarp()
     yarp.Network.init()
