@@ -104,13 +104,12 @@ class StimulusServer:
 class CameraFeeder:
     """Renders both eyes at the head's encoders and writes them to the camera ports."""
 
-    def __init__(self, yarp: Any, backend: Backend, robot: str, fps: float,
+    def __init__(self, yarp: Any, head: Head, backend: Backend, robot: str, fps: float,
                  stimulus_port: str) -> None:
-        self._yarp, self._backend, self._period = yarp, backend, 1.0 / fps
+        self._yarp, self.head, self._backend, self._period = yarp, head, backend, 1.0 / fps
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._warned: set[str] = set()
-        self.head = _open_head(yarp, f"{robot}/head", f"/vbench/sim{robot}/cameras/head")
         camera = backend.camera
         self._ports: dict[str, Any] = {}
         self._writers: dict[str, ImageWriter] = {}
@@ -184,6 +183,22 @@ class CameraFeeder:
         self._backend.close()
 
 
+def _build_renderer(name: str, params: dict[str, Any],
+                    vergence_range: tuple[float, float]) -> Backend:
+    """The backend ``name``, showing the head's whole vergence range where it can.
+
+    A backend with ``vergence_min_deg`` / ``vergence_max_deg`` parameters (planar,
+    mujoco, ...) gets the head's limits unless ``params`` sets them; one without is
+    built with ``params`` alone (and the head's vergence is clipped to its own range).
+    """
+    low, high = vergence_range
+    try:
+        return build_backend(name, {"vergence_min_deg": low, "vergence_max_deg": high,
+                                    **params})
+    except ComponentError:
+        return build_backend(name, params)
+
+
 def _open_head(yarp: Any, remote: str, local: str, timeout_s: float = 20.0) -> Head:
     """The head, once its yarpdev is up (waits for it)."""
     deadline = time.monotonic() + timeout_s
@@ -208,10 +223,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.backend == "icub":
         parser.error("the simulated iCub cannot render its cameras with the icub backend "
                      "itself: pick a simulator (e.g. planar)")
-    backend = build_backend(args.backend, json.loads(args.backend_params))
     yarp = yarp_env.import_yarp()
     yarp.Network.init()
-    feeder = CameraFeeder(yarp, backend, args.robot, args.fps, args.stimulus_port)
+    head = _open_head(yarp, f"{args.robot}/head", f"/vbench/sim{args.robot}/cameras/head")
+    backend = _build_renderer(args.backend, json.loads(args.backend_params),
+                              head.limits(VERGENCE_JOINT))
+    feeder = CameraFeeder(yarp, head, backend, args.robot, args.fps, args.stimulus_port)
 
     def on_signal(signum: int, frame: FrameType | None) -> None:
         feeder.stop()
