@@ -84,9 +84,11 @@ def test_ctrl_c_hands_back_what_finished_and_cancels_the_rest(tmp_path: Path) ->
 
     def on_progress(key: str, phase: str, done: int, total: int) -> None:
         progress.add(key)
+        if "interrupting" in progress:
+            return  # one Ctrl-C
         if {job.key for job in long} <= progress and len(outcomes) == len(short):
-            threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT)).start()
             progress.add("interrupting")
+            threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT)).start()
 
     executor = RayExecutor(RayParams(), ExecutorContext(workers=2))
     started = time.monotonic()
