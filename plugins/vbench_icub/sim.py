@@ -5,12 +5,14 @@ It starts (in order) a name server unless one answers, ``yarpdev`` serving the h
 joints with the iCub's names and limits) as ``<robot>/head``, and the camera process
 (:mod:`vbench_icub.cameras`) that renders ``<robot>/cam/left`` and ``/right`` with a
 vbench backend and serves the stimulus port. It prints ``ready`` once every port
-answers, and stops everything on SIGINT or SIGTERM.
+answers, and stops everything on SIGINT or SIGTERM. The logs of its parts are kept
+(in the folder it names) when something went wrong.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
 import signal
 import subprocess
 import sys
@@ -73,7 +75,7 @@ def run(options: SimOptions, say: Callable[[str], None]) -> int:
         children.append(_start_head(yarp, options, prefix, env, logs, say))
         children.append(_start_cameras(yarp, options, env, logs, say))
         print("ready", flush=True)
-        return _watch(children, stop, say)
+        code = _watch(children, stop, say)
     except RuntimeError as exc:
         raise SimError(str(exc)) from None
     finally:
@@ -82,6 +84,9 @@ def run(options: SimOptions, say: Callable[[str], None]) -> int:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
         yarp.Network.fini()
+    if code == 0:  # nothing went wrong: the logs go (kept, and named, otherwise)
+        shutil.rmtree(logs, ignore_errors=True)
+    return code
 
 
 def _announce(child: Child, what: str, say: Callable[[str], None]) -> None:
