@@ -7,33 +7,19 @@ Needs vbench's YARP build (`vbench icub install-yarp`, which CI runs first) and 
 from __future__ import annotations
 
 import contextlib
-import queue
-import re
 import subprocess
-import sys
-import threading
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import pytest
-from icub_rig import NetNamespace, Processes
+from icub_rig import NetNamespace, Processes, Sim, YarpNetwork, start_sim
 
 from vbench_icub import yarp_env
 
 SERVER_PORT = 10000
 SIM_ARGS = ("--fps", "100", "--speed", "100")
-
-
-@dataclass
-class YarpNetwork:
-    """A name server on 127.0.0.1 inside ``netns``; ``env`` is the clients' environment."""
-
-    netns: NetNamespace
-    env: dict[str, str]
-    logs: Path
 
 
 @pytest.fixture(scope="session")
@@ -82,46 +68,6 @@ def in_network(yarp_network: YarpNetwork, monkeypatch: pytest.MonkeyPatch) -> It
             yield yarp
         finally:
             yarp.Network.fini()
-
-
-@dataclass
-class Sim:
-    """A running ``vbench icub sim``: its process, the pids of its parts, what it printed."""
-
-    process: subprocess.Popen[str]
-    pids: dict[str, int] = field(default_factory=dict)
-    output: list[str] = field(default_factory=list)
-
-
-def start_sim(processes: Processes, *args: str, timeout_s: float = 90.0) -> Sim:
-    """Start the sim and wait for its ``ready`` line."""
-    process = processes.start("sim", [sys.executable, "-m", "vbench", "icub", "sim", *args],
-                              stdout_pipe=True)
-    lines: queue.Queue[str | None] = queue.Queue()
-
-    def pump() -> None:
-        assert process.stdout is not None
-        for line in process.stdout:
-            lines.put(line.rstrip("\n"))
-        lines.put(None)
-
-    threading.Thread(target=pump, daemon=True).start()
-    sim = Sim(process)
-    deadline = time.monotonic() + timeout_s
-    while True:
-        try:
-            line = lines.get(timeout=max(deadline - time.monotonic(), 0.01))
-        except queue.Empty:
-            line = None
-        if line is None:
-            raise AssertionError(f"the sim printed no 'ready' (exit code {process.poll()}); "
-                                 f"stdout {sim.output}; stderr:\n{processes.log('sim')}")
-        sim.output.append(line)
-        started = re.match(r"started (\S+) pid (\d+):", line)
-        if started:
-            sim.pids[started.group(1)] = int(started.group(2))
-        if line == "ready":
-            return sim
 
 
 @pytest.fixture(scope="session")

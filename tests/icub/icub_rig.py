@@ -4,6 +4,8 @@ yarpserver always opens a multicast fallback (224.2.1.1): everything YARP runs i
 namespace of its own, held by a sleeping process. Subprocesses enter it with
 ``nsenter``; the pytest process enters it (its calling thread, with ``setns``) around
 each test and leaves afterwards. Every process started here is killed at teardown.
+The fixtures are in conftest.py; what tests import lives here (a module named
+``conftest`` would shadow tests/conftest.py).
 """
 
 from __future__ import annotations
@@ -11,11 +13,15 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import os
+import queue
+import re
 import signal
 import subprocess
+import sys
 import threading
 import time
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 
 CLONE_NEWNET = 0x40000000
@@ -125,3 +131,52 @@ class Processes:
             stop(process)
             if process.stdout is not None:
                 process.stdout.close()
+
+
+@dataclass
+class YarpNetwork:
+    """A name server on 127.0.0.1 inside ``netns``; ``env`` is the clients' environment."""
+
+    netns: NetNamespace
+    env: dict[str, str]
+    logs: Path
+
+
+@dataclass
+class Sim:
+    """A running ``vbench icub sim``: its process, the pids of its parts, what it printed."""
+
+    process: subprocess.Popen[str]
+    pids: dict[str, int] = field(default_factory=dict)
+    output: list[str] = field(default_factory=list)
+
+
+def start_sim(processes: Processes, *args: str, timeout_s: float = 90.0) -> Sim:
+    """Start the sim and wait for its ``ready`` line."""
+    process = processes.start("sim", [sys.executable, "-m", "vbench", "icub", "sim", *args],
+                              stdout_pipe=True)
+    lines: queue.Queue[str | None] = queue.Queue()
+
+    def pump() -> None:
+        assert process.stdout is not None
+        for line in process.stdout:
+            lines.put(line.rstrip("\n"))
+        lines.put(None)
+
+    threading.Thread(target=pump, daemon=True).start()
+    sim = Sim(process)
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            line = lines.get(timeout=max(deadline - time.monotonic(), 0.01))
+        except queue.Empty:
+            line = None
+        if line is None:
+            raise AssertionError(f"the sim printed no 'ready' (exit code {process.poll()}); "
+                                 f"stdout {sim.output}; stderr:\n{processes.log('sim')}")
+        sim.output.append(line)
+        started = re.match(r"started (\S+) pid (\d+):", line)
+        if started:
+            sim.pids[started.group(1)] = int(started.group(2))
+        if line == "ready":
+            return sim

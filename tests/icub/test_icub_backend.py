@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import Sim
+from icub_rig import Sim
 from support import random_texture
 
 from vbench.api import ComponentError, Texture

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from conftest import Sim, YarpNetwork
+from icub_rig import Sim, YarpNetwork
 from support import write_scenario
 
 from vbench.results import ResultStore

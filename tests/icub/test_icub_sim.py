@@ -6,8 +6,7 @@ import signal
 from pathlib import Path
 from typing import Any
 
-from conftest import Sim, start_sim
-from icub_rig import NetNamespace, Processes
+from icub_rig import NetNamespace, Processes, Sim, start_sim
 
 from vbench_icub import yarp_env
 from vbench_icub.head import Head
