@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -29,7 +30,7 @@ def test_the_environment_points_at_the_build(yarp_prefix: Path) -> None:
     assert env["YARP_DATA_DIRS"] == str(yarp_prefix / "share" / "yarp")
     assert env["PYTHONPATH"] == str(yarp_env.python_dir(yarp_prefix))
     yarp = yarp_env.import_yarp()
-    assert Path(yarp.__file__).parent == yarp_env.python_dir(yarp_prefix)
+    assert Path(str(yarp.__file__)).parent == yarp_env.python_dir(yarp_prefix)
 
 
 def test_the_recipe_hash_follows_the_recipe(tmp_path: Path,
@@ -52,7 +53,7 @@ def test_a_missing_build_says_what_to_run(tmp_path: Path,
 def test_missing_debian_packages_are_named_with_the_command(
         monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(install, "missing_apt_packages", lambda: ["swig", "libace-dev"])
-    monkeypatch.setattr(install.os, "geteuid", lambda: 1000)
+    monkeypatch.setattr(os, "geteuid", lambda: 1000)
     with pytest.raises(install.InstallError,
                        match="apt-get install -y --no-install-recommends swig libace-dev"):
         install.ensure_apt_packages(lambda message: None)
