@@ -60,6 +60,19 @@ def test_the_backend_moves_the_vergence_and_reads_it_back(backend: IcubBackend) 
         assert time.monotonic() - started < 2.0
 
 
+def test_a_settle_time_instead_of_motion_done(shared_sim: Sim, in_network: Any) -> None:
+    icub = IcubBackend(IcubParams(wait="settle", settle_s=0.3, speed_deg_s=100.0,
+                                  timeout_s=5.0))
+    try:
+        icub.set_stimulus(TEXTURE, 1.0)
+        icub.set_vergence(5.0)
+        started = time.monotonic()
+        assert icub.set_vergence(6.0) == pytest.approx(6.0)  # 10 ms of motion, 0.3 s wait
+        assert time.monotonic() - started >= 0.3
+    finally:
+        icub.close()
+
+
 def test_the_images_follow_the_vergence(backend: IcubBackend) -> None:
     """At the target the eyes' centres agree; 2 deg off they do not."""
     backend.set_stimulus(TEXTURE, 1.0)
