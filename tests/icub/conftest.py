@@ -31,7 +31,9 @@ def yarp_prefix() -> Path:
     return prefix
 
 
-@pytest.fixture(scope="session")
+# module, not session: the name server and the sim go away with the iCub tests instead of
+# rendering at 100 frames/s through the rest of the suite
+@pytest.fixture(scope="module")
 def yarp_network(yarp_prefix: Path, tmp_path_factory: pytest.TempPathFactory
                  ) -> Iterator[YarpNetwork]:
     root = tmp_path_factory.mktemp("yarp")
@@ -70,7 +72,7 @@ def in_network(yarp_network: YarpNetwork, monkeypatch: pytest.MonkeyPatch) -> It
             yarp.Network.fini()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def shared_sim(yarp_network: YarpNetwork, tmp_path_factory: pytest.TempPathFactory
                ) -> Iterator[Sim]:
     """A simulated iCub (/icubSim) for the tests that leave it running as they found it."""

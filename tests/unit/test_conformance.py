@@ -14,11 +14,15 @@ from PIL import Image
 from vbench.plugins import ComponentSpec, default_registry
 from vbench.testing import check_component
 
+#: Built-in components that need a running robot: tests/icub checks them against the
+#: simulated iCub on a real YARP network.
+NEED_A_ROBOT = {("backend", "icub")}
 BUILT_IN = [spec for kind in ("backend", "perturbation", "controller", "texture_set",
                               "executor")
             for spec in (default_registry().components[kind][name]  # type: ignore[index]
                          for name in default_registry().names(kind))  # type: ignore[arg-type]
-            if default_registry().plugins[spec.plugin].distribution == "vbench"]
+            if default_registry().plugins[spec.plugin].distribution == "vbench"
+            and (spec.kind, spec.name) not in NEED_A_ROBOT]
 
 
 @pytest.fixture(scope="module")
