@@ -30,7 +30,7 @@ def test_the_shortened_paper_runs_from_one_command(tmp_path: Path) -> None:
                            timeout=600)
     assert board.returncode == 0, board.stderr
     published = {p.name for p in (REPO / "leaderboard").glob("*.csv")
-                 if not p.stem.endswith("_landscape")}
+                 if not p.stem.endswith("_landscape") and p.stem != "ppo"}  # a model first
     assert published <= {p.name for p in (tmp_path / "board").glob("*.csv")}
     rerun = subprocess.run([sys.executable, "-m", "vbench", "run", str(SCENARIOS / "paper.toml"),
                             *SHORT, "--jobs", "2"], cwd=tmp_path, capture_output=True,

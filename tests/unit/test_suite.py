@@ -68,8 +68,13 @@ def test_a_start_file_an_earlier_scenario_stores_may_be_missing_yet(
         plan([first, second], registry, (), Path("elsewhere/artifacts"))  # not stored there
 
 
+#: Published scenarios the paper suite cannot run by itself: ppo scores a model that
+#: examples/ppo_vergence.py trains first (through Gymnasium, outside vbench's runner).
+OUTSIDE_THE_SUITE = {"ppo"}
+
+
 def test_the_paper_suite_names_every_published_scenario(registry: Registry) -> None:
     names = {path.stem for path in scenario_files([SCENARIOS / "paper.toml"])}
     published = {path.stem for path in (SCENARIOS.parent / "leaderboard").glob("*.csv")
                  if not path.stem.endswith("_landscape")}
-    assert published <= names
+    assert published - OUTSIDE_THE_SUITE <= names
