@@ -20,7 +20,7 @@ from rich.console import Console
 
 import vbench
 from vbench.api import Executor, ExecutorContext, JobOutcome, Params
-from vbench.errors import ComponentError, StorageError
+from vbench.errors import ComponentError, StorageError, VbenchError
 from vbench.execution import execute
 from vbench.jobs import JobResult, JobSpec, Provenance
 from vbench.plugins import Registry
@@ -114,7 +114,11 @@ class _Claims:
                 self.store.release(left)  # interrupted: others may take them now
 
     def _renew(self) -> None:
-        with ResultStore(self.store.path) as own:  # a connection of this thread's own
+        try:
+            own = ResultStore(self.store.path)  # a connection of this thread's own
+        except VbenchError:  # the run itself will report a store it cannot use
+            return
+        with own:
             while not self._stop.wait(HEARTBEAT_S):
                 with self._lock:
                     keys = sorted(self.held)
