@@ -40,19 +40,18 @@ import math
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field
 
 from vbench.api import (
     Backend,
     BackendContext,
     Box,
-    CameraModel,
     ComponentError,
     Eye,
-    Params,
     Texture,
 )
 from vbench_headmodel import CAMERAS, HeadModel, to_mjcf
+from vbench_headmodel.simulated import SimulatedHeadParams, simulated_head
 from vbench_mujoco import gl
 
 # The near and far clipping planes (m) and where the background quad hangs.
@@ -63,22 +62,13 @@ FAR_M = 1000.0
 _current: list[object] = [None]
 
 
-class MujocoParams(Params):
+class MujocoParams(SimulatedHeadParams):
     """Parameters of the mujoco backend (defaults: the iCub of the paper, as planar)."""
 
-    width: int = Field(320, ge=16, le=4096, description="image width, px")
-    height: int = Field(240, ge=16, le=4096, description="image height, px")
-    focal_px: float = Field(257.0, gt=0, description="focal length, px")
-    baseline_m: float = Field(0.068, gt=0, le=1.0, description="interocular distance, m")
-    plane_size_m: float = Field(1.0, gt=0, description="side of the textured square, m")
-    background: float = Field(0.5, ge=0.0, le=1.0,
-                              description="gray level around the plane (sensor fill is 0)")
     background_distance_m: float = Field(
         100.0, gt=1.0, le=500.0,
         description="depth of the uniform gray quad behind the stimulus, m; stimuli must "
         "be nearer than half of it")
-    vergence_min_deg: float = Field(0.0, ge=-10.0, le=90.0, description="lowest vergence")
-    vergence_max_deg: float = Field(20.0, ge=-10.0, le=90.0, description="highest vergence")
     gl: Literal["egl", "osmesa", "glfw"] = Field(
         "egl", description="MuJoCo's OpenGL platform (MUJOCO_GL; an MUJOCO_GL already in the "
         "environment wins): egl renders headless")
@@ -90,12 +80,6 @@ class MujocoParams(Params):
         30.0, gt=0.0, le=600.0,
         description="time allowed to the first GL context, made in a subprocess to turn a "
         "missing EGL into an error instead of a crash or a hang")
-
-    @model_validator(mode="after")
-    def _check_range(self) -> MujocoParams:
-        if self.vergence_min_deg >= self.vergence_max_deg:
-            raise ValueError("vergence_min_deg must be below vergence_max_deg")
-        return self
 
 
 def import_mujoco(params: MujocoParams) -> Any:
@@ -118,17 +102,7 @@ class MujocoBackend(Backend):
         image size and focal length must then agree with them)."""
         self.params = params or MujocoParams()
         p = self.params
-        self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
-        self.head = head or HeadModel(baseline_m=p.baseline_m, width=p.width,
-                                      height=p.height, focal_px=p.focal_px)
-        if (self.head.baseline_m, self.head.width, self.head.height, self.head.focal_px) != (
-                p.baseline_m, p.width, p.height, p.focal_px):
-            raise ComponentError("mujoco: the head model's cameras differ from the parameters")
-        lo, hi = self.head.vergence_limits_deg()
-        self.vergence_limits = (max(p.vergence_min_deg, lo), min(p.vergence_max_deg, hi))
-        if self.vergence_limits[0] >= self.vergence_limits[1]:
-            raise ComponentError(f"mujoco: the vergence range {p.vergence_min_deg}.."
-                                 f"{p.vergence_max_deg} is outside the eyes' joint limits")
+        self.camera, self.head, self.vergence_limits = simulated_head("mujoco", p, head)
         self._mj = import_mujoco(p)
         try:
             self._context: Any = self._mj.GLContext(2 * p.width, p.height)

@@ -39,7 +39,7 @@ from typing import Any, Literal
 
 import numpy as np
 from PIL import Image
-from pydantic import Field, model_validator
+from pydantic import Field
 
 from vbench.api import (
     Backend,
@@ -48,10 +48,10 @@ from vbench.api import (
     CameraModel,
     ComponentError,
     Eye,
-    Params,
     Texture,
 )
 from vbench_headmodel import EYE_LINKS, HeadModel, to_urdf
+from vbench_headmodel.simulated import SimulatedHeadParams, simulated_head
 
 PIP_HINT = "install the pybullet extra: pip install 'vbench[pybullet]'"
 NEAR_M = 0.01
@@ -62,28 +62,13 @@ FAR_M = 100.0
 TINY_SAMPLE_OFFSET = (-0.5, 0.5)
 
 
-class PybulletParams(Params):
+class PybulletParams(SimulatedHeadParams):
     """Parameters of the pybullet backend (defaults: the iCub of the paper, as planar)."""
 
-    width: int = Field(320, ge=16, le=4096, description="image width, px")
-    height: int = Field(240, ge=16, le=4096, description="image height, px")
-    focal_px: float = Field(257.0, gt=0, description="focal length, px")
-    baseline_m: float = Field(0.068, gt=0, le=1.0, description="interocular distance, m")
-    plane_size_m: float = Field(1.0, gt=0, description="side of the textured square, m")
-    background: float = Field(0.5, ge=0.0, le=1.0,
-                              description="gray level around the plane (sensor fill is 0)")
-    vergence_min_deg: float = Field(0.0, ge=-10.0, le=90.0, description="lowest vergence")
-    vergence_max_deg: float = Field(20.0, ge=-10.0, le=90.0, description="highest vergence")
     sampling: Literal["mipmap", "full"] = Field(
         "mipmap", description="the texture level shown (nearest-texel sampled): the mip level "
         "planar's rule picks for the depth (mipmap), or always the full-resolution texture "
         "(full: aliases beyond ~1 m)")
-
-    @model_validator(mode="after")
-    def _check_range(self) -> PybulletParams:
-        if self.vergence_min_deg >= self.vergence_max_deg:
-            raise ValueError("vergence_min_deg must be below vergence_max_deg")
-        return self
 
 
 def mip_chain(pixels: np.ndarray) -> list[np.ndarray]:
@@ -171,17 +156,7 @@ class PybulletBackend(Backend):
         image size and focal length must then agree with them)."""
         self.params = params or PybulletParams()
         p = self.params
-        self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
-        self.head = head or HeadModel(baseline_m=p.baseline_m, width=p.width,
-                                      height=p.height, focal_px=p.focal_px)
-        if (self.head.baseline_m, self.head.width, self.head.height, self.head.focal_px) != (
-                p.baseline_m, p.width, p.height, p.focal_px):
-            raise ComponentError("pybullet: the head model's cameras differ from the parameters")
-        lo, hi = self.head.vergence_limits_deg()
-        self.vergence_limits = (max(p.vergence_min_deg, lo), min(p.vergence_max_deg, hi))
-        if self.vergence_limits[0] >= self.vergence_limits[1]:
-            raise ComponentError(f"pybullet: the vergence range {p.vergence_min_deg}.."
-                                 f"{p.vergence_max_deg} is outside the eyes' joint limits")
+        self.camera, self.head, self.vergence_limits = simulated_head("pybullet", p, head)
         self._pb = pb = import_pybullet()
         with _quiet_stdout():
             self._client = int(pb.connect(pb.DIRECT))
