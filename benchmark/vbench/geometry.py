@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,6 +54,23 @@ class Box:
         x1 = math.ceil(float(np.max(xs))) + 1 + margin
         y1 = math.ceil(float(np.max(ys))) + 1 + margin
         return Box(x0, y0, x1 - x0, y1 - y0)
+
+
+def render_on_sensor(box: Box, sensor: Box, render_inside: Callable[[Box], np.ndarray]
+                     ) -> np.ndarray:
+    """The float32 pixels of ``box``: ``render_inside`` draws the part of it on the sensor,
+    the rest is 0 (what :meth:`vbench.api.Backend.render` promises)."""
+    x0, y0 = max(box.x0, sensor.x0), max(box.y0, sensor.y0)
+    x1, y1 = min(box.x1, sensor.x1), min(box.y1, sensor.y1)
+    if x1 <= x0 or y1 <= y0:
+        return np.zeros(box.shape, dtype=np.float32)
+    inner = Box(x0, y0, x1 - x0, y1 - y0)
+    pixels = render_inside(inner)
+    if inner == box:
+        return pixels
+    out = np.zeros(box.shape, dtype=np.float32)
+    out[y0 - box.y0:y1 - box.y0, x0 - box.x0:x1 - box.x0] = pixels
+    return out
 
 
 @dataclass(frozen=True)

@@ -50,6 +50,7 @@ from vbench.api import (
     Eye,
     Texture,
 )
+from vbench.geometry import render_on_sensor
 from vbench_headmodel import CAMERAS, HeadModel, to_mjcf
 from vbench_headmodel.simulated import SimulatedHeadParams, simulated_head
 from vbench_mujoco import gl
@@ -274,18 +275,8 @@ class MujocoBackend(Backend):
         self._check_open()
         if self._model is None:
             raise ComponentError("mujoco: render called before set_stimulus")
-        sensor = self.camera.sensor
-        x0, y0 = max(box.x0, 0), max(box.y0, 0)
-        x1, y1 = min(box.x1, sensor.x1), min(box.y1, sensor.y1)
-        if x1 <= x0 or y1 <= y0:
-            return np.zeros(box.shape, dtype=np.float32)
-        inner = Box(x0, y0, x1 - x0, y1 - y0)
-        pixels = self._render_inside(eye, inner)
-        if inner == box:
-            return pixels
-        out = np.zeros(box.shape, dtype=np.float32)
-        out[y0 - box.y0:y1 - box.y0, x0 - box.x0:x1 - box.x0] = pixels
-        return out
+        return render_on_sensor(box, self.camera.sensor,
+                                lambda inner: self._render_inside(eye, inner))
 
     def _render_inside(self, eye: Eye, box: Box) -> np.ndarray:
         """One eye's box inside the sensor.

@@ -41,3 +41,19 @@ def test_zero_disparity_vergence() -> None:
             assert left == pytest.approx(right, abs=1e-12)  # the rays meet on the plane
     assert camera.disparity_to_vergence_deg(257 * math.tan(math.radians(1.0))) == \
         pytest.approx(2 * math.degrees(math.atan(math.tan(math.radians(1.0)) / 2)))
+
+
+def test_render_on_sensor_draws_only_the_sensor_part() -> None:
+    from vbench.geometry import Box, render_on_sensor
+
+    asked: list[Box] = []
+
+    def draw(inner: Box) -> np.ndarray:
+        asked.append(inner)
+        return np.ones(inner.shape, np.float32)
+
+    sensor = Box(0, 0, 320, 240)
+    out = render_on_sensor(Box(-4, -2, 10, 6), sensor, draw)
+    assert asked == [Box(0, 0, 6, 4)] and out.shape == (6, 10)
+    assert out[2:, 4:].all() and not out[:2].any() and not out[:, :4].any()
+    assert not render_on_sensor(Box(400, 0, 5, 5), sensor, draw).any() and len(asked) == 1
