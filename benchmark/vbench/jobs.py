@@ -18,9 +18,14 @@ import numpy as np
 from vbench.api import Params
 from vbench.schema import ProtocolConfig
 
-#: Protocol fields left out of the canonical form while they hold these values: they were
-#: added after keys were first published, so jobs stored before them keep their keys.
-OMITTED_WHEN_DEFAULT: dict[str, dict[str, object]] = {"train": {"enabled": True}}
+#: Protocol fields added after keys were first published, with the behaviour jobs had
+#: before them: left out of the canonical form while they hold it, so those jobs keep
+#: their keys, and put back when a stored form is read. (The test's ``texture_draw``
+#: defaults to "cycle" now: new test jobs carry it, and their keys changed with it.)
+OMITTED_WHEN_DEFAULT: dict[str, dict[str, object]] = {
+    "train": {"enabled": True, "texture_draw": "replacement"},
+    "test": {"texture_draw": "replacement"},
+}
 
 
 def canonical_json(value: Any) -> str:
@@ -128,6 +133,15 @@ def canonical_protocol(protocol: ProtocolConfig) -> dict[str, Any]:
             if dump[phase].get(key) == value:
                 del dump[phase][key]
     return dump
+
+
+def stored_protocol(dump: dict[str, Any]) -> ProtocolConfig:
+    """A stored canonical protocol, typed: what it leaves out means the old behaviour."""
+    phases = {phase: dict(dump.get(phase, {})) for phase in ("train", "test")}
+    for phase, omitted in OMITTED_WHEN_DEFAULT.items():
+        for key, value in omitted.items():
+            phases[phase].setdefault(key, value)
+    return ProtocolConfig.model_validate({**dump, **phases})
 
 
 @dataclass(frozen=True)

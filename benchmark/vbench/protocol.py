@@ -36,11 +36,17 @@ class Schedule:
 def make_schedule(config: PhaseConfig, texture_count: int,
                   rng: np.random.Generator) -> Schedule:
     """Draw the stimuli of a phase (depth, texture, vergence reset) from ``rng``."""
-    stimuli = -(-config.iterations // config.stimulus_period)
+    stimuli = config.stimuli
     per_texture = config.texture_period // config.stimulus_period
     low, high = config.depth_range
     depths = rng.uniform(low, high, size=stimuli)
-    texture_draws = rng.integers(0, texture_count, size=-(-stimuli // per_texture))
+    draws = config.texture_draws
+    if config.texture_draw == "cycle":
+        rounds = -(-draws // texture_count)
+        texture_draws = np.concatenate([rng.permutation(texture_count)
+                                        for _ in range(rounds)])[:draws]
+    else:
+        texture_draws = rng.integers(0, texture_count, size=draws)
     textures = np.repeat(texture_draws, per_texture)[:stimuli]
     v_low, v_high = config.initial_vergence
     if config.integer_initial_vergence:

@@ -21,7 +21,6 @@ from vbench.jobs import (
 )
 from vbench.plugins import Kind, Registry
 from vbench.results import ResultStore, RunRow
-from vbench.schema import ProtocolConfig
 from vbench.textures import texture_choice
 
 
@@ -44,7 +43,7 @@ def stored_job(run: RunRow, registry: Registry) -> JobSpec:
                               texture_choice(registry, config["textures"]["test"],
                                              "textures.test"))
     job = JobSpec(config["scenario"], config["condition"], backend, textures,
-                  ProtocolConfig.model_validate(config["protocol"]), perturbations,
+                  run.protocol, perturbations,
                   ControllerChoice(controller.name, controller.params,
                                    config["controller"]["label"]),
                   SeedChoice(config["seed"]["root"], config["seed"]["index"]))

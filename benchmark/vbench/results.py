@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from vbench.errors import VbenchError
-from vbench.jobs import JobResult, JobSpec, Provenance
+from vbench.jobs import JobResult, JobSpec, Provenance, stored_protocol
 from vbench.schema import ProtocolConfig
 
 SCHEMA_VERSION = 2
@@ -112,7 +112,7 @@ class RunRow:
     @property
     def protocol(self) -> ProtocolConfig:
         """The run's protocol, typed (the stored form leaves out what defaults)."""
-        return ProtocolConfig.model_validate(self.config["protocol"])
+        return stored_protocol(self.config["protocol"])
 
     @property
     def trained(self) -> bool:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from rich.console import Console
+from rich.markup import escape
 
 import vbench
 from vbench.api import Executor, ExecutorContext, JobOutcome, Params
@@ -213,6 +214,8 @@ def run_scenarios(scenarios: Sequence[Scenario], store: ResultStore, registry: R
         console.print(f"[bold]{scenario.name}[/]: {len(jobs)} job(s) "
                       f"({len(scenario.conditions)} condition(s) x controllers x "
                       f"{scenario.seeds} seed(s)); {len(jobs) - len(mine)} already finished")
+        for line in scenario.warnings:
+            console.print(f"[yellow]warning[/] {escape(line)}")
         provenance = Provenance(scenario.path, revision)
         provenances.update((job.key, provenance) for job in mine)
         todo += mine

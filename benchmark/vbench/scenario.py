@@ -32,9 +32,10 @@ from vbench.jobs import (
     PerturbationChoice,
     SeedChoice,
     TextureChoices,
+    TextureSetChoice,
 )
 from vbench.plugins import Kind, Registry
-from vbench.schema import CONDITION_SECTIONS, ComponentConfig, ScenarioDocument
+from vbench.schema import CONDITION_SECTIONS, ComponentConfig, EvalConfig, ScenarioDocument
 from vbench.textures import load_texture_set, texture_choice
 from vbench.validation import describe_errors, did_you_mean
 
@@ -61,6 +62,7 @@ class Scenario:
     seed: int
     conditions: tuple[Condition, ...]
     overrides: tuple[str, ...] = field(default=())
+    warnings: tuple[str, ...] = field(default=())
 
     def jobs(self) -> list[JobSpec]:
         """Every job, in a stable order: condition, controller, seed."""
@@ -120,6 +122,7 @@ def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<s
     conditions = []
     seen: set[str] = set()
     problems: list[str] = []
+    warnings: list[str] = []
     for condition_id, assignments, condition_raw in _expand(raw, document, source):
         where = f" [condition {condition_id}]"
         if condition_id in seen:
@@ -127,17 +130,18 @@ def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<s
                                 f"'{condition_id}'; name them apart")
         seen.add(condition_id)
         try:
-            resolved = _resolve(_validate_document(condition_raw, source, where), registry,
-                                document.scenario.seeds, produced)
+            resolved, noted = _resolve(_validate_document(condition_raw, source, where),
+                                       registry, document.scenario.seeds, produced)
         except _Problems as exc:
             problems.extend(f"{source}{where}: {line}" for line in exc.lines)
             continue
         conditions.append(Condition(condition_id, assignments, resolved))
+        warnings.extend(f"{source}: {line}" for line in noted)
     if problems:
         raise ScenarioError("\n".join(_dedupe(problems)))
     header = document.scenario
     return Scenario(name, source, header.description, header.seeds, header.seed,
-                    tuple(conditions), overrides)
+                    tuple(conditions), overrides, tuple(_dedupe(warnings)))
 
 
 class _Problems(Exception):
@@ -272,9 +276,11 @@ def _component_slug(component: dict[str, Any]) -> str:
 # --- components --------------------------------------------------------------------------
 
 def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
-             produced: Produced | None = None) -> ConditionSpec:
-    """A condition's components, each one's params validated by its plugin."""
+             produced: Produced | None = None) -> tuple[ConditionSpec, list[str]]:
+    """A condition's components, each one's params validated by its plugin, and warnings
+    about what runs but may not be meant (a test too short to show its whole set)."""
     problems: list[str] = []
+    warnings: list[str] = []
 
     def configured(kind: Kind, location: str, config: ComponentConfig) -> Configured | None:
         try:
@@ -302,8 +308,10 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
         try:
             choice = texture_choice(registry, getattr(document.textures, role),
                                     f"textures.{role}")
-            load_texture_set(registry, choice)
+            count = len(load_texture_set(registry, choice))
             textures[role] = choice
+            if role == "test":
+                warnings.extend(_coverage_warning(document.protocol.test, choice, count))
         except ComponentError as exc:
             problems.append(f"textures.{role}: {exc}")
     backend = configured("backend", "backend", document.backend)
@@ -325,7 +333,17 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
     if problems or backend is None:
         raise _Problems(problems)
     return ConditionSpec(backend, TextureChoices(textures["train"], textures["test"]),
-                         document.protocol, tuple(perturbations), tuple(controllers))
+                         document.protocol, tuple(perturbations), tuple(controllers)), warnings
+
+
+def _coverage_warning(test: EvalConfig, choice: TextureSetChoice, count: int) -> list[str]:
+    """A warning when the test draws fewer textures than its set holds."""
+    if not test.enabled or test.texture_draws >= count:
+        return []
+    return [f"protocol.test: {test.iterations} iterations with a new texture every "
+            f"{test.texture_period} show {test.texture_draws} of the {count} textures of "
+            f"'{choice.reference}' (make protocol.test.iterations at least "
+            f"{count * test.texture_period} to show them all)"]
 
 
 def _component_problems(raw: dict[str, Any], registry: Registry) -> list[str]:

@@ -6,7 +6,7 @@ own (see :mod:`vbench.scenario`).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -48,6 +48,10 @@ class TexturesConfig(StrictModel):
     test: str | ComponentConfig = "natural-holdout"
 
 
+#: Independent draws (the training phase, as the paper), or a cycle through a shuffled set.
+TextureDraw = Literal["replacement", "cycle"]
+
+
 class PhaseConfig(StrictModel):
     """A run of stimuli: a new depth and vergence reset every ``stimulus_period``."""
 
@@ -58,6 +62,9 @@ class PhaseConfig(StrictModel):
     initial_vergence: tuple[float, float] = (1.0, 16.0)
     integer_initial_vergence: bool = Field(
         True, description="reset to a whole number of degrees (the original code)")
+    texture_draw: TextureDraw = Field(
+        "replacement", description="how textures are drawn: 'replacement' (independent "
+        "draws) or 'cycle' (through a shuffled set, every texture before any repeats)")
 
     @model_validator(mode="after")
     def _check(self) -> PhaseConfig:
@@ -75,6 +82,16 @@ class PhaseConfig(StrictModel):
         if self.integer_initial_vergence and int(high) < low:
             raise ValueError(f"initial_vergence {[low, high]} holds no whole degree")
         return self
+
+    @property
+    def stimuli(self) -> int:
+        """How many stimuli the phase shows (the last one may be cut short)."""
+        return -(-self.iterations // self.stimulus_period)
+
+    @property
+    def texture_draws(self) -> int:
+        """How many textures the phase draws (one per ``texture_period``)."""
+        return -(-self.stimuli // (self.texture_period // self.stimulus_period))
 
 
 class TrainConfig(PhaseConfig):
@@ -97,11 +114,13 @@ class TrainConfig(PhaseConfig):
 
 
 class EvalConfig(PhaseConfig):
-    """The greedy test: frozen learning, held-out textures, the same sequence for all."""
+    """The greedy test: frozen learning, held-out textures, the same sequence for all.
+    Its textures cycle through the set, so a test long enough shows every one."""
 
     enabled: bool = True
     iterations: int = Field(1000, ge=1, le=100_000_000)
     texture_period: int = Field(200, ge=1)
+    texture_draw: TextureDraw = "cycle"
 
 
 class ProtocolConfig(StrictModel):

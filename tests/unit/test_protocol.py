@@ -55,6 +55,36 @@ def test_schedule_is_reproducible_and_uniform_resets_can_be_chosen() -> None:
     assert not np.all(a.vergences_deg == np.round(a.vergences_deg))
 
 
+def _drawn(schedule_textures: np.ndarray, per_texture: int) -> np.ndarray:
+    return schedule_textures[::per_texture]
+
+
+def test_the_test_shows_every_texture_before_any_repeats() -> None:
+    config = EvalConfig(iterations=2000, texture_period=100)  # 20 draws from 9 textures
+    assert config.texture_draw == "cycle"
+    for seed in range(20):
+        drawn = _drawn(make_schedule(config, 9, np.random.default_rng(seed)).textures, 10)
+        assert drawn.shape == (20,)
+        assert sorted(drawn[:9]) == list(range(9))
+        assert sorted(drawn[9:18]) == list(range(9))
+        assert len(set(drawn[18:])) == 2
+
+
+def test_the_default_test_shows_the_whole_holdout_set_whatever_the_seed() -> None:
+    """1,000 iterations with a texture every 200: 5 draws, the 5 held-out images each once
+    (drawn with replacement, seed 2014 showed only 4 of them)."""
+    for seed in (2013, 2014, 0, 1):
+        drawn = _drawn(make_schedule(EvalConfig(), 5, np.random.default_rng(seed)).textures, 20)
+        assert sorted(drawn) == [0, 1, 2, 3, 4]
+
+
+def test_training_still_draws_with_replacement() -> None:
+    config = TrainConfig(iterations=1000, texture_period=10)
+    assert config.texture_draw == "replacement"
+    drawn = make_schedule(config, 24, np.random.default_rng(0)).textures
+    assert len(set(drawn[:24])) < 24  # independent draws repeat within a round
+
+
 def test_phase_records_the_error_before_each_action(natural) -> None:  # type: ignore[no-untyped-def]
     backend = PlanarBackend()
     config = TrainConfig(iterations=30)
@@ -97,3 +127,14 @@ def test_progress_is_reported(natural) -> None:  # type: ignore[no-untyped-def]
     run_phase(backend, Eyes(backend, [], None), Scripted([0.0]), natural, schedule,
               training=True, progress=lambda done, total: seen.append((done, total)))
     assert seen[0] == (1, 1200) and seen[-1] == (1200, 1200) and len(seen) == 4
+
+
+def test_a_stored_protocol_without_the_draw_field_read_back_as_the_old_draw() -> None:
+    from vbench.jobs import canonical_protocol, stored_protocol
+    from vbench.schema import ProtocolConfig
+
+    old = ProtocolConfig.model_validate({"test": {"texture_draw": "replacement"}})
+    form = canonical_protocol(old)
+    assert "texture_draw" not in form["test"] and "texture_draw" not in form["train"]
+    assert stored_protocol(form) == old
+    assert stored_protocol(canonical_protocol(ProtocolConfig())).test.texture_draw == "cycle"

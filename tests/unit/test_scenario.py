@@ -293,9 +293,9 @@ def test_the_shipped_scenarios_validate(registry: Registry, control_states: Path
         assert load_scenario(path, registry).jobs()
 
 
-#: A hash of every job key of each shipped scenario, as the published leaderboard's runs
-#: were stored (computed at df0b2a1, before the typed contract): rerunning a published
-#: scenario must find its jobs done.
+#: A hash of every job key of each shipped scenario as the leaderboard's runs were first
+#: stored (computed at df0b2a1, before the typed contract, when the test drew its textures
+#: with replacement): a database of that time still resumes under the old test draw.
 PUBLISHED_KEYS = {
     "adaptation.toml": "df7c684154e89249",
     "aec_rates.toml": "ba2fb9934e47af6b",
@@ -320,9 +320,39 @@ def test_every_shipped_scenario_keeps_its_published_job_keys(registry: Registry,
                                                              control_states: Path) -> None:
     from support import SCENARIOS
 
+    old_draw = ['protocol.test.texture_draw="replacement"']
     for name, pinned in PUBLISHED_KEYS.items():
+        keys = [job.key for job in load_scenario(SCENARIOS / name, registry, old_draw).jobs()]
+        assert hashlib.sha256(",".join(keys).encode()).hexdigest()[:16] == pinned, name
+    for name, pinned in CYCLING_TEST_KEYS.items():
         keys = [job.key for job in load_scenario(SCENARIOS / name, registry).jobs()]
         assert hashlib.sha256(",".join(keys).encode()).hexdigest()[:16] == pinned, name
+
+
+#: The same since the test cycles through its textures (``protocol.test.texture_draw``,
+#: now "cycle" by default, is part of every tested job's key): the keys the republished
+#: leaderboard's runs are stored under.
+CYCLING_TEST_KEYS = {
+    "adaptation.toml": "0cb830ddcf9706e0",
+    "aec_rates.toml": "a9649d84a8515318",
+    "backends.toml": "806f67ea5164ff37",
+    "backends_trained.toml": "ecd55fbf0cead211",
+    "blur_sweep.toml": "b9d40c3f92277a68",
+    "classic_blur.toml": "d17152750b92ea1f",
+    "classic_pan.toml": "e79430ce30c071bd",
+    "classic_roll.toml": "bde961d36395596b",
+    "classic_tilt.toml": "f63060b64fff659a",
+    "control.toml": "7f4c46c6f2452def",
+    "control_starts_0_10.toml": "d302d1e59e9e4486",
+    "control_under_insults.toml": "9066058d3df73d5f",
+    "pan_sweep.toml": "ab75a3430e47b3b7",
+    "ppo.toml": "7d89787fb5d9db35",
+    "random_baseline.toml": "889401cfa81a11e5",
+    "roll_sweep.toml": "98546579b2434ec3",
+    "smoke.toml": "30de5702e21a1cb1",
+    "textured_pan_sweep.toml": "04646456aa546b0e",
+    "tilt_sweep.toml": "846cbe234ee3517a",
+}
 
 
 def test_a_missing_start_file_is_named_once_per_key(registry: Registry, tmp_path: Path,
@@ -350,8 +380,13 @@ def test_job_keys_stay_what_stored_runs_were_keyed_by(registry: Registry,
     from support import SCENARIOS
 
     first = load_scenario(SCENARIOS / "control.toml", registry).jobs()[0]
-    assert first.key == "1856586d889b4455a8aa"
-    assert "enabled" not in first.canonical()["protocol"]["train"]
+    assert first.canonical()["protocol"]["test"]["texture_draw"] == "cycle"
+    (old,) = [job for job in load_scenario(SCENARIOS / "control.toml", registry,
+                                           ['protocol.test.texture_draw="replacement"']
+                                           ).jobs() if job.seed.index == 0]
+    assert old.key == "1856586d889b4455a8aa"
+    assert "enabled" not in old.canonical()["protocol"]["train"]
+    assert "texture_draw" not in old.canonical()["protocol"]["test"]
     retest = load_scenario(SCENARIOS / "control_under_insults.toml", registry).jobs()[0]
     assert retest.canonical()["protocol"]["train"]["enabled"] is False
 
@@ -405,3 +440,28 @@ def test_swept_strings_get_readable_ids_and_hashes_only_when_they_must(
     labels = [label for _, _, label in axis]
     assert len(set(labels)) == 3 and all(re.fullmatch(r"[0-9a-f]{8}", x) for x in labels[:2])
     assert _format_value("z/" * 30) == labels[2] and re.fullmatch(r"[0-9a-f]{8}", labels[2])
+
+
+def test_a_test_too_short_for_its_set_is_warned_about(tmp_path: Path,
+                                                      registry: Registry) -> None:
+    path = tmp_path / "s.toml"
+    body = '[textures]\ntest = "natural"\n[[controllers]]\nname = "random"\n'
+    path.write_text(body)
+    assert load_scenario(path, registry).warnings == (
+        f"{path}: protocol.test: 1000 iterations with a new texture every 200 show 5 of "
+        f"the 24 textures of 'natural' (make protocol.test.iterations at least 4800 to "
+        f"show them all)",)
+    path.write_text(body + "[protocol.test]\niterations = 4800\n")
+    assert load_scenario(path, registry).warnings == ()
+    path.write_text(body + "[protocol.test]\nenabled = false\n")
+    assert load_scenario(path, registry).warnings == ()
+
+
+def test_no_shipped_scenario_tests_on_part_of_its_set(registry: Registry,
+                                                      control_states: Path) -> None:
+    from support import SCENARIOS
+
+    from vbench.suite import scenario_files
+
+    for path in scenario_files(sorted(SCENARIOS.glob("*.toml"))):
+        assert load_scenario(path, registry).warnings == (), path

@@ -29,6 +29,8 @@ def validate(files: tuple[str, ...], overrides: tuple[str, ...], db: str) -> int
                    f"{len(scenario.conditions)} condition(s), {len(controllers)} controller(s), "
                    f"{scenario.seeds} seed(s) -> {len(jobs)} job(s)"
                    + (" (starts from an earlier scenario's files)" if item.deferred else ""))
+        for line in scenario.warnings:
+            click.echo(f"warning: {line}", err=True)
         for condition in scenario.conditions:
             click.echo(f"  condition {condition.id}")
         click.echo(f"  controllers: {', '.join(controllers)}")
