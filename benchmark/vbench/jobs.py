@@ -194,6 +194,13 @@ class JobSpec:
     def title(self) -> str:
         return f"{self.condition} / {self.label} / seed {self.seed.index}"
 
+    @property
+    def iterations(self) -> int:
+        """Iterations of every phase the job runs (what its progress counts up to)."""
+        train, test = self.protocol.train, self.protocol.test
+        return (train.iterations if train.enabled else 0) + (test.iterations
+                                                             if test.enabled else 0)
+
 
 @dataclass(frozen=True)
 class Provenance:

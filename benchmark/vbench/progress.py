@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from rich.console import Console
 from rich.progress import (
@@ -24,17 +24,30 @@ STATUS_EVERY_S = 30.0
 @dataclass
 class _Job:
     title: str
+    started: float
     phase: str = ""
     done: int = 0
     total: int = 0
-    started: float = field(default_factory=time.monotonic)
+    earlier: int = 0  # iterations of the phases it has finished
+
+    @property
+    def progressed(self) -> int:
+        return self.earlier + self.done
 
 
 class ProgressView:
-    """What a run shows while it runs; this base shows nothing."""
+    """What a run shows while it runs; this base shows nothing.
 
-    def __init__(self, console: Console, total: int, titles: dict[str, str]) -> None:
+    ``work`` gives each job's iterations (all its phases): the ETA then comes from the
+    running jobs' current rates, not from the mean duration of the jobs done so far
+    (which a batch of quick baselines before long training runs would make absurd)."""
+
+    def __init__(self, console: Console, total: int, titles: dict[str, str],
+                 work: dict[str, int] | None = None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
         self.console, self.total, self.titles = console, total, titles
+        self.work = work or {}
+        self.clock = clock
         self.running: dict[str, _Job] = {}
         self.finished: set[str] = set()
         self.durations: list[float] = []
@@ -51,8 +64,10 @@ class ProgressView:
             return  # a late message from a job already done
         job = self.running.get(key)
         if job is None:
-            job = self.running[key] = _Job(self.titles.get(key, key))
+            job = self.running[key] = _Job(self.titles.get(key, key), self.clock())
         changed = job.phase != phase
+        if changed and job.phase:
+            job.earlier += job.total
         job.phase, job.done, job.total = phase, done, total
         self.show(key, job, changed)
 
@@ -61,7 +76,7 @@ class ProgressView:
         self.finished.add(key)
         job = self.running.pop(key, None)
         if job is not None:
-            self.durations.append(time.monotonic() - job.started)
+            self.durations.append(self.clock() - job.started)
         self.ended(key)
 
     def show(self, key: str, job: _Job, phase_changed: bool) -> None:
@@ -71,7 +86,19 @@ class ProgressView:
         """Draw that a job ended."""
 
     def eta_s(self) -> float | None:
-        """Seconds until the remaining jobs end, from the mean duration of those done."""
+        """Seconds until the remaining jobs end: their iterations over the running jobs'
+        summed rate when the jobs' work is known, else from the mean duration so far."""
+        unfinished = [key for key in self.titles if key not in self.finished]
+        if self.work and all(key in self.work for key in unfinished):
+            now = self.clock()
+            rate = sum(job.progressed / (now - job.started)
+                       for job in self.running.values() if now > job.started)
+            if rate <= 0:
+                return None
+            left = sum(self.work[key] for key in unfinished)
+            left -= sum(job.progressed for key, job in self.running.items()
+                        if key in self.work)
+            return max(0.0, left) / rate
         if not self.durations:
             return None
         remaining = self.total - len(self.finished)
@@ -82,8 +109,9 @@ class ProgressView:
 class BarView(ProgressView):
     """Rich progress bars: one for the jobs, one per running job."""
 
-    def __init__(self, console: Console, total: int, titles: dict[str, str]) -> None:
-        super().__init__(console, total, titles)
+    def __init__(self, console: Console, total: int, titles: dict[str, str],
+                 work: dict[str, int] | None = None) -> None:
+        super().__init__(console, total, titles, work)
         self.progress = Progress(
             TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
             TimeElapsedColumn(), TimeRemainingColumn(), console=console, transient=True)
@@ -117,9 +145,9 @@ class LineView(ProgressView):
     the running jobs' iterations, ETA) at most every :data:`STATUS_EVERY_S`."""
 
     def __init__(self, console: Console, total: int, titles: dict[str, str],
+                 work: dict[str, int] | None = None,
                  clock: Callable[[], float] = time.monotonic) -> None:
-        super().__init__(console, total, titles)
-        self.clock = clock
+        super().__init__(console, total, titles, work, clock)
         self.last_status = clock()
 
     def show(self, key: str, job: _Job, phase_changed: bool) -> None:
@@ -149,10 +177,10 @@ def _duration(seconds: float) -> str:
 
 
 def progress_view(console: Console, total: int, titles: dict[str, str],
-                  enabled: bool) -> ProgressView:
+                  enabled: bool, work: dict[str, int] | None = None) -> ProgressView:
     """Bars on a terminal, lines elsewhere, nothing when disabled."""
     if not enabled:
-        return ProgressView(console, total, titles)
+        return ProgressView(console, total, titles, work)
     if console.is_terminal:
-        return BarView(console, total, titles)
-    return LineView(console, total, titles)
+        return BarView(console, total, titles, work)
+    return LineView(console, total, titles, work)

@@ -225,7 +225,8 @@ def run_scenarios(scenarios: Sequence[Scenario], store: ResultStore, registry: R
     by_key = {job.key: job for job in todo}
 
     titles = {job.key: _title(job, len(scenarios)) for job in todo}
-    with progress_view(console, len(todo), titles, show_progress) as view, \
+    work = {job.key: job.iterations for job in todo}
+    with progress_view(console, len(todo), titles, show_progress, work) as view, \
             _Claims(store, todo, lambda job: view.finish(job.key)) as claims:
 
         def on_outcome(outcome: JobOutcome) -> None:

@@ -42,3 +42,28 @@ def test_the_view_follows_the_console() -> None:
     assert type(progress_view(log, 1, {}, enabled=True)) is LineView
     assert type(progress_view(tty, 1, {}, enabled=True)) is BarView
     assert type(progress_view(tty, 1, {}, enabled=False)) is ProgressView
+
+
+def test_the_eta_follows_the_running_jobs_rate_not_the_quick_jobs_done() -> None:
+    """Five quick baselines (1 s each) finished, then two long training runs start: the
+    ETA must come from the long runs' rate, not from the baselines' mean duration."""
+    now = [0.0]
+    titles = {f"quick{i}": f"q{i}" for i in range(5)} | {"long0": "l0", "long1": "l1",
+                                                           "long2": "l2"}
+    work = {key: 1_000 if key.startswith("quick") else 101_000 for key in titles}
+    view = ProgressView(Console(file=io.StringIO()), len(titles), titles, work,
+                        clock=lambda: now[0])
+    for i in range(5):
+        view.update(f"quick{i}", "train", 0, 1_000)
+        now[0] += 1.0
+        view.finish(f"quick{i}")
+    view.update("long0", "train", 0, 100_000)
+    view.update("long1", "train", 0, 100_000)
+    now[0] += 50.0
+    view.update("long0", "train", 50_000, 100_000)  # 1,000 it/s each, 2,000 together
+    view.update("long1", "train", 50_000, 100_000)
+    eta = view.eta_s()
+    assert eta is not None
+    assert eta == (3 * 101_000 - 100_000) / 2_000
+    view.update("long0", "test", 500, 1_000)  # a new phase keeps what the last one did
+    assert view.running["long0"].progressed == 100_500
