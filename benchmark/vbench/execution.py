@@ -13,6 +13,7 @@ import platform
 import tempfile
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -31,13 +32,16 @@ from vbench.api import (
     JobOutcome,
     JobReporter,
     Params,
+    Perturbation,
     PerturbationContext,
 )
 from vbench.jobs import JobResult, JobSpec
 from vbench.metrics import LEARNED_PREFIX, evaluation_metrics, training_metrics
 from vbench.observation import Eyes, ScheduledPerturbation
-from vbench.plugins import Registry, default_registry
+from vbench.plugins import ComponentSpec, Registry, default_registry
 from vbench.protocol import PhaseRecord, ProgressCallback, make_schedule, run_phase
+from vbench.recovery import recovery_metrics, schedule_events
+from vbench.schedules import ramped
 from vbench.schema import TrainConfig
 from vbench.textures import load_texture_set
 
@@ -96,9 +100,13 @@ def build_components(job: JobSpec, registry: Registry, restoring: bool = False) 
         perturbations = []
         for item, stream in zip(job.perturbations, streams, strict=True):
             spec = registry.get("perturbation", item.name)
-            built = spec.build(_prepared(item.params, index, restoring), PerturbationContext(
-                backend.camera, np.random.default_rng(stream), stream, index))
-            perturbations.append(ScheduledPerturbation(item.name, built, item.onset))
+            params = _prepared(item.params, index, restoring)
+            build = _perturbation_builder(spec, backend, stream, index)
+            rebuild = None if item.ramp is None else (
+                lambda value, build=build, params=params, ramp=item.ramp:
+                build(ramped(params, ramp, value)))
+            perturbations.append(ScheduledPerturbation(item.name, build(params), item.onset,
+                                                       item.offset, item.ramp, rebuild))
         controller_spec = registry.get("controller", job.controller.name)
         controller: Controller = _checked(controller_spec.build(
             _prepared(job.controller.params, index, restoring),
@@ -109,6 +117,18 @@ def build_components(job: JobSpec, registry: Registry, restoring: bool = False) 
         raise
     return Components(backend, Eyes(backend, perturbations, controller.observation_size),
                       controller)
+
+
+def _perturbation_builder(spec: ComponentSpec, backend: Backend,
+                          stream: np.random.SeedSequence, index: int
+                          ) -> Callable[[Params], Perturbation]:
+    """Builds the perturbation from parameters, each time from its own seed stream afresh
+    (so a ramp's rebuilds are as deterministic as the first build)."""
+    def build(params: Params) -> Perturbation:
+        built: Perturbation = spec.build(params, PerturbationContext(
+            backend.camera, np.random.default_rng(stream), stream, index))
+        return built
+    return build
 
 
 def _prepared(params: Params, seed_index: int, restoring: bool) -> Params:
@@ -148,6 +168,7 @@ def run_job(job: JobSpec, reporter: JobReporter | None = None,
                               training=True, progress=progress("train"))
             train_seconds = time.perf_counter() - train_started
             metrics.update(_train_metrics(train, train_config))
+            metrics.update(_recovery_metrics(job, train))
             metrics.update(_action_metrics("train", train))
             timing = {"train_s": train_seconds, "train_iterations_per_s":
                       train_config.iterations / max(train_seconds, 1e-9)}
@@ -178,6 +199,15 @@ def _train_metrics(record: PhaseRecord, config: TrainConfig) -> dict[str, float]
                            config.tail_stimuli)
     metrics["ame_final_raw"] = raw["ame_final"]
     return metrics
+
+
+def _recovery_metrics(job: JobSpec, record: PhaseRecord) -> dict[str, float]:
+    """How the controller recovered from insults that strike or go mid-training."""
+    config = job.protocol.train
+    events = schedule_events((item.onset, item.offset) for item in job.perturbations)
+    if not events.any:
+        return {}
+    return recovery_metrics(record.errors, config.stimulus_period, config.ame_window, events)
 
 
 def _action_metrics(phase: str, record: PhaseRecord) -> dict[str, float]:

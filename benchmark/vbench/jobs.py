@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from vbench.api import Params
-from vbench.schema import ProtocolConfig
+from vbench.schema import ProtocolConfig, RampConfig
 
 #: Protocol fields added after keys were first published, with the behaviour jobs had
 #: before them: left out of the canonical form while they hold it, so those jobs keep
@@ -51,12 +51,31 @@ class Configured:
 
 @dataclass(frozen=True)
 class PerturbationChoice(Configured):
-    """A right-camera insult and the training iteration from which it acts."""
+    """A right-camera insult and its schedule: on from ``onset``, off from ``offset``
+    (None: never), and a parameter ``ramp`` (None: constant).
+
+    ``offset`` and ``ramp`` were added after keys were published: they enter the
+    canonical form only when set, so every earlier job keeps its key.
+    """
 
     onset: int = 0
+    offset: int | None = None
+    ramp: RampConfig | None = None
 
     def canonical(self) -> dict[str, Any]:
-        return {**super().canonical(), "onset": self.onset}
+        form = {**super().canonical(), "onset": self.onset}
+        if self.offset is not None:
+            form["offset"] = self.offset
+        if self.ramp is not None:
+            form["ramp"] = self.ramp.model_dump(mode="json")
+        return form
+
+    @classmethod
+    def stored(cls, name: str, params: Params, entry: dict[str, Any]) -> PerturbationChoice:
+        """A choice from its stored canonical form (what it leaves out: the default)."""
+        ramp = entry.get("ramp")
+        return cls(name, params, entry["onset"], entry.get("offset"),
+                   None if ramp is None else RampConfig.model_validate(ramp))
 
 
 @dataclass(frozen=True)

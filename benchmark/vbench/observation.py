@@ -3,23 +3,43 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from vbench.api import Backend, Box, Perturbation, StereoFrame
+from vbench.schedules import change_points
+from vbench.schema import RampConfig
 
 EMPTY = np.zeros((0, 0), dtype=np.float32)
 
 
+#: Rebuilds a ramped perturbation with its parameter at a value.
+Rebuild = Callable[[float], Perturbation]
+
+
 @dataclass(frozen=True)
 class ScheduledPerturbation:
-    """A perturbation and the training iteration from which it acts."""
+    """A perturbation and its schedule: it acts from ``onset`` until ``offset`` (None:
+    to the end); a ``ramp`` has ``rebuild`` make it anew at each of the ramp's values."""
 
     name: str
     perturbation: Perturbation
     onset: int = 0
+    offset: int | None = None
+    ramp: RampConfig | None = None
+    rebuild: Rebuild | None = None
+
+    def __post_init__(self) -> None:
+        if self.ramp is not None and self.rebuild is None:
+            raise ValueError(f"perturbation '{self.name}': a ramp needs a rebuild")
+
+    def acts_at(self, iteration: int | None) -> bool:
+        """Whether it acts at a training iteration (None: the test, after training)."""
+        if iteration is None:
+            return self.offset is None
+        return self.onset <= iteration and (self.offset is None or iteration < self.offset)
 
 
 @dataclass(frozen=True)
@@ -43,17 +63,33 @@ class Eyes:
         self.window = None if window is None else backend.camera.central_box(*window)
         self._plans: dict[tuple[int, ...], _Plan] = {}
         self._active: tuple[int, ...] = ()
+        self._current = [item.perturbation for item in self.scheduled]
+        self._values: list[float | None] = [None] * len(self.scheduled)
         self.set_iteration(0)
 
     def set_iteration(self, iteration: int | None) -> None:
-        """Switch on the perturbations whose onset has come (None: all of them)."""
-        self._active = tuple(
-            index for index, item in enumerate(self.scheduled)
-            if iteration is None or item.onset <= iteration)
+        """Switch on the perturbations that act at a training iteration, each ramp at its
+        value there (None: the test, which sees the insults as training leaves them)."""
+        self._active = tuple(index for index, item in enumerate(self.scheduled)
+                             if item.acts_at(iteration))
+        for index in self._active:
+            item = self.scheduled[index]
+            if item.ramp is None or item.rebuild is None:
+                continue
+            value = item.ramp.value_at(iteration)
+            if value != self._values[index]:
+                self._current[index] = item.rebuild(value)
+                self._values[index] = value
+                self._plans = {}  # the boxes may depend on the value
+
+    def change_points(self, period: int, total: int) -> set[int]:
+        """The training iterations at which :meth:`set_iteration` must be called."""
+        return change_points(((item.onset, item.offset, item.ramp) for item in self.scheduled),
+                             period, total)
 
     @property
     def active(self) -> tuple[Perturbation, ...]:
-        return tuple(self.scheduled[index].perturbation for index in self._active)
+        return tuple(self._current[index] for index in self._active)
 
     def _plan(self) -> _Plan:
         plan = self._plans.get(self._active)

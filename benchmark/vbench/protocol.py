@@ -74,12 +74,13 @@ class PhaseRecord:
 def run_phase(backend: Backend, eyes: Eyes, controller: Controller, textures: TextureSet,
               schedule: Schedule, *, training: bool,
               progress: ProgressCallback | None = None) -> PhaseRecord:
-    """Run ``controller`` through ``schedule``; in training the perturbations' onsets apply."""
+    """Run ``controller`` through ``schedule``; in training the perturbations' schedules
+    (onsets, offsets, ramps) apply, in the test their state at the end of training."""
     total = schedule.iterations
     errors = np.empty(total, dtype=np.float32)
     raw_errors = np.empty(total, dtype=np.float32)
     diagnostics: dict[str, np.ndarray] = {}
-    onsets = {item.onset for item in eyes.scheduled} if training else set()
+    changes = eyes.change_points(schedule.period, total) if training else set()
     eyes.set_iteration(0 if training else None)
     controller.set_training(training)
     target = nominal = 0.0
@@ -89,13 +90,13 @@ def run_phase(backend: Backend, eyes: Eyes, controller: Controller, textures: Te
     for iteration in range(total):
         stimulus, step = divmod(iteration, schedule.period)
         new_stimulus = step == 0
-        if iteration in onsets:
+        if iteration in changes:
             eyes.set_iteration(iteration)
         if new_stimulus:
             texture = textures.textures[int(schedule.textures[stimulus])]
             backend.set_stimulus(texture, float(schedule.depths_m[stimulus]))
             backend.set_vergence(float(schedule.vergences_deg[stimulus]))
-        if new_stimulus or iteration in onsets:
+        if new_stimulus or iteration in changes:
             target, nominal = eyes.target_vergence_deg()
         frame = eyes.observe()
         vergence = backend.vergence_deg

@@ -34,7 +34,7 @@ def stored_job(run: RunRow, registry: Registry) -> JobSpec:
 
     backend = configured("backend", config["backend"], "backend")
     perturbations = tuple(
-        PerturbationChoice(found.name, found.params, entry["onset"])
+        PerturbationChoice.stored(found.name, found.params, entry)
         for index, entry in enumerate(config["perturbations"])
         for found in [configured("perturbation", entry, f"perturbations.{index}")])
     controller = configured("controller", config["controller"], "controller")

@@ -21,7 +21,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from vbench import startfiles
+from vbench import schedules, startfiles
 from vbench.dotted import deep_merge, flatten, parse_assignment, set_dotted
 from vbench.errors import ComponentError, ScenarioError
 from vbench.jobs import (
@@ -317,13 +317,15 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
     backend = configured("backend", "backend", document.backend)
     perturbations = []
     for index, insult in enumerate(document.perturbations):
-        found = configured("perturbation", f"perturbations.{index}", insult)
+        location = f"perturbations.{index}"
+        ramp_problems = schedules.ramp_problems(registry, insult, location)
+        problems += ramp_problems
+        found = None if ramp_problems else configured(
+            "perturbation", location, schedules.with_ramp_end(insult))
         if found is not None:
-            perturbations.append(PerturbationChoice(found.name, found.params, insult.onset))
-        if document.protocol.train.enabled and insult.onset >= document.protocol.train.iterations:
-            problems.append(f"perturbations.{index}.onset: {insult.onset} is not before "
-                            f"the end of training ({document.protocol.train.iterations} "
-                            f"iterations)")
+            perturbations.append(PerturbationChoice(found.name, found.params, insult.onset,
+                                                    insult.offset, insult.ramp))
+        problems += schedules.timing_problems(insult, document.protocol.train, location)
     controllers = []
     for index, controller in enumerate(document.controllers):
         found = configured("controller", f"controllers.{index}", controller)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.+=,-]*$"
 
@@ -24,10 +24,41 @@ class ComponentConfig(StrictModel):
     params: dict[str, Any] = Field(default_factory=dict)
 
 
+class RampConfig(StrictModel):
+    """A numeric parameter of an insult that grows linearly over training iterations:
+    ``values[0]`` up to ``iterations[0]``, ``values[1]`` from ``iterations[1]`` on."""
+
+    param: str = Field(min_length=1, description="the perturbation's parameter it sets")
+    values: tuple[float, float] = Field(description="[start, end] values")
+    iterations: tuple[int, int] = Field(description="[from, to] training iterations")
+
+    @field_validator("iterations")
+    @classmethod
+    def _check_iterations(cls, value: tuple[int, int]) -> tuple[int, int]:
+        first, last = value
+        if not 0 <= first < last:
+            raise ValueError(f"must satisfy 0 <= from < to, got {[first, last]}")
+        return value
+
+    def value_at(self, iteration: int | None) -> float:
+        """The value at a training iteration (None: after training, the end value)."""
+        start, end = self.values
+        first, last = self.iterations
+        if iteration is None or iteration >= last:
+            return end
+        if iteration <= first:
+            return start
+        return start + (end - start) * (iteration - first) / (last - first)
+
+
 class PerturbationConfig(ComponentConfig):
-    """A right-camera insult and the training iteration at which it strikes."""
+    """A right-camera insult and its schedule: on from ``onset``, off from ``offset``,
+    and optionally a parameter ramped over training (see docs/scenarios.md)."""
 
     onset: int = Field(0, ge=0, description="training iteration from which it acts")
+    offset: int | None = Field(None, ge=1, description="training iteration from which it "
+                                                       "no longer acts (None: never)")
+    ramp: RampConfig | None = Field(None, description="a parameter that changes over training")
 
 
 class ControllerConfig(ComponentConfig):

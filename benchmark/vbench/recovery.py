@@ -1,0 +1,118 @@
+"""Recovery after an insult strikes (its onset) or is removed (its offset) mid-training.
+
+From the per-stimulus errors of training (the AME's, eq. 8: the absolute error at the
+last iteration of each stimulus), for the first onset after iteration 0 and the first
+offset:
+
+- ``pre_onset``: the mean error over the ``PRE_STIMULI`` stimuli before the onset (fewer
+  if it comes earlier);
+- ``peak_after_onset``: the highest windowed error after it: the mean over a window of
+  ``ame_window`` iterations (50 stimuli) of the stimuli after the onset, every window
+  lying wholly after it and before the offset (or the end of training);
+- ``recovery_stimuli``: the stimuli from the onset to the first such window whose mean
+  is back within ``RECOVERY_FACTOR`` x ``pre_onset`` (0: it never left; NaN: it never
+  came back), and ``recovered`` (1 or 0);
+- the same after the offset, against the level under the insult: ``pre_offset`` (the
+  stimuli before the offset, none before the onset), ``peak_after_offset``,
+  ``recovery_after_offset`` and ``recovered_after_offset``.
+
+A stimulus belongs after an event if its measured (last) iteration is at or after it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from vbench.metrics import stimulus_errors
+
+#: How many stimuli before an event set the level to recover to.
+PRE_STIMULI = 1000
+#: How close to that level the windowed error must come back.
+RECOVERY_FACTOR = 1.5
+ONSET_NAMES = ("pre_onset", "peak_after_onset", "recovery_stimuli", "recovered")
+OFFSET_NAMES = ("pre_offset", "peak_after_offset", "recovery_after_offset",
+                "recovered_after_offset")
+
+
+@dataclass(frozen=True)
+class Events:
+    """The training iterations at which insults strike (after 0) and are removed."""
+
+    onset: int | None = None
+    offset: int | None = None
+
+    @property
+    def any(self) -> bool:
+        return self.onset is not None or self.offset is not None
+
+
+def schedule_events(schedules: Iterable[tuple[int, int | None]]) -> Events:
+    """The first onset after iteration 0 and the first offset among (onset, offset) pairs."""
+    pairs = list(schedules)
+    onsets = [onset for onset, _ in pairs if onset > 0]
+    offsets = [offset for _, offset in pairs if offset is not None]
+    return Events(min(onsets, default=None), min(offsets, default=None))
+
+
+def stored_events(perturbations: Iterable[Mapping[str, Any]]) -> Events:
+    """The events of a job's stored perturbations (its canonical form)."""
+    return schedule_events((entry.get("onset", 0), entry.get("offset"))
+                           for entry in perturbations)
+
+
+def first_stimulus_at(iteration: int, period: int) -> int:
+    """The first stimulus whose measured (last) iteration is at or after ``iteration``."""
+    return iteration // period
+
+
+def window_means(values: np.ndarray, window: int) -> np.ndarray:
+    """Means of ``values[n:n + window]`` for every n where the window fits."""
+    data = np.asarray(values, dtype=np.float64)
+    if data.size < window:
+        return np.empty(0)
+    sums = np.concatenate([[0.0], np.cumsum(data)])
+    means: np.ndarray = (sums[window:] - sums[:-window]) / window
+    return means
+
+
+def _after(per_stimulus: np.ndarray, start: int, stop: int, level: float, window: int
+           ) -> tuple[float, float, float]:
+    """(peak, recovery in stimuli, recovered) of the stimuli [start, stop) after an event."""
+    segment = per_stimulus[start:stop]
+    if segment.size == 0 or not np.isfinite(level):
+        return float("nan"), float("nan"), 0.0
+    means = window_means(segment, min(window, segment.size))
+    back = np.flatnonzero(means <= RECOVERY_FACTOR * level)
+    recovery = float(back[0]) if back.size else float("nan")
+    return float(means.max()), recovery, float(back.size > 0)
+
+
+def _level(per_stimulus: np.ndarray, floor: int, stop: int) -> float:
+    values = per_stimulus[max(floor, stop - PRE_STIMULI):stop]
+    return float(values.mean()) if values.size else float("nan")
+
+
+def recovery_metrics(errors: np.ndarray, period: int, window_iterations: int,
+                     events: Events) -> dict[str, float]:
+    """The recovery metrics of a training run (none if it has no onset after 0 or offset)."""
+    per_stimulus = stimulus_errors(errors, period)
+    count = per_stimulus.size
+    window = max(1, window_iterations // period)
+    onset = None if events.onset is None else first_stimulus_at(events.onset, period)
+    offset = None if events.offset is None else first_stimulus_at(events.offset, period)
+    out: dict[str, float] = {}
+    if onset is not None:
+        level = _level(per_stimulus, 0, onset)
+        stop = count if offset is None or offset <= onset else offset
+        out.update(zip(ONSET_NAMES, (level, *_after(per_stimulus, onset, stop, level,
+                                                   window)), strict=True))
+    if offset is not None:
+        floor = onset if onset is not None and onset < offset else 0
+        level = _level(per_stimulus, floor, offset)
+        out.update(zip(OFFSET_NAMES, (level, *_after(per_stimulus, offset, count, level,
+                                                    window)), strict=True))
+    return out
