@@ -1,4 +1,5 @@
-"""The paper's figures from stored runs: AME during training (Fig. 3) and test errors (Fig. 5)."""
+"""The paper's figures from stored runs: AME during training (Fig. 3) and test errors (Fig. 5),
+and the AME around an insult's onset and offset."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ import numpy as np
 from vbench.api import COMMAND_PROBE
 from vbench.grouping import group_runs, natural_key
 from vbench.metrics import block_means, stimulus_errors, training_curve
+from vbench.recovery import PRE_STIMULI, Events, first_stimulus_at, stored_events
 from vbench.results import ResultStore, RunRow
 
 
@@ -80,6 +82,77 @@ def error_boxes(store: ResultStore, runs: Sequence[RunRow], path: Path, title: s
     axes.set_ylabel("|vergence error| at the last step of a stimulus (deg)")
     axes.set_title(title)
     axes.grid(True, axis="y", alpha=0.3)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+    return True
+
+
+def _around(curve: np.ndarray, events: Events, kind: str, period: int
+            ) -> tuple[int, np.ndarray] | None:
+    """(first stimulus relative to the event, AME) from up to ``PRE_STIMULI`` stimuli before
+    an event to the next event (or the end), or None if the run has no such event."""
+    at = getattr(events, kind)
+    if at is None:
+        return None
+    event = first_stimulus_at(at, period)
+    floor = 0
+    stop = curve.size
+    if kind == "offset" and events.onset is not None and events.onset < at:
+        floor = first_stimulus_at(events.onset, period)
+    if kind == "onset" and events.offset is not None and events.offset > at:
+        stop = first_stimulus_at(events.offset, period)
+    start = max(floor, event - PRE_STIMULI)
+    return start - event, curve[start:stop]
+
+
+def recovery_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: str
+                    ) -> bool:
+    """The AME (eq. 8) around the onset and the offset of the insults, a panel each: mean
+    over seeds, shaded between the lowest and highest seed, x in training iterations
+    from the event. Returns False, drawing nothing, if no trained run has an onset after
+    iteration 0 or an offset.
+    """
+    panels: dict[str, list[tuple[str, np.ndarray, np.ndarray, int]]] = {}
+    for label, group in _groups([run for run in runs if run.trained]).items():
+        events = stored_events(group[0].config["perturbations"])
+        if not events.any:
+            continue
+        train = group[0].protocol.train
+        period = train.stimulus_period
+        curves = [training_curve(store.series(run.id, "train/error"), period,
+                                 train.ame_window) for run in group]
+        for kind in ("onset", "offset"):
+            pieces = [piece for curve in curves
+                      if (piece := _around(curve, events, kind, period)) is not None]
+            if not pieces or min(piece[1].size for piece in pieces) == 0:
+                continue
+            first = pieces[0][0]
+            length = min(piece[1].size for piece in pieces)
+            stack = np.stack([piece[1][:length] for piece in pieces])
+            panels.setdefault(kind, []).append(
+                (f"{label} (n={len(pieces)})", (first + np.arange(length)) * period, stack,
+                 getattr(events, kind)))
+    if not panels:
+        return False
+    figure, grid = plt.subplots(1, len(panels), squeeze=False,
+                                figsize=(6.0 * len(panels), 4.5))
+    for axes, kind in zip(grid[0], [k for k in ("onset", "offset") if k in panels],
+                          strict=True):
+        for label, iterations, stack, _ in panels[kind]:
+            mean = stack.mean(axis=0)
+            (line,) = axes.plot(iterations, mean, label=label, lw=1.2)
+            axes.fill_between(iterations, stack.min(axis=0), stack.max(axis=0),
+                              color=line.get_color(), alpha=0.15, lw=0)
+        at = sorted({event for *_, event in panels[kind]})
+        axes.axvline(0.0, color="grey", lw=0.8, ls="--")
+        axes.set_yscale("log")
+        axes.set_xlabel(f"training iterations from the {kind} (at {', '.join(map(str, at))})")
+        axes.set_ylabel("AME (deg)")
+        axes.set_title(f"after the {kind}", fontsize=9)
+        axes.grid(True, which="both", alpha=0.3)
+        axes.legend(fontsize=6)
+    figure.suptitle(title)
     figure.tight_layout()
     figure.savefig(path, dpi=120)
     plt.close(figure)

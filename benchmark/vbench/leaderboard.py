@@ -19,8 +19,12 @@ from vbench.results import ResultStore, RunRow
 
 #: Training iterations at which the AME curve is reported (if the run is that long).
 CHECKPOINTS = (10_000, 50_000)
+#: Recovery after an insult's onset or offset mid-training (vbench.recovery); only
+#: scenarios with such a schedule have them, so other tables keep their columns.
+RECOVERY_COLUMNS = ("pre_onset", "peak_after_onset", "recovery_stimuli", "pre_offset",
+                    "peak_after_offset", "recovery_after_offset")
 COLUMNS = ("ame_final", "tail_mean", "tail_median", "test_median", "test_q1", "test_q3",
-           "ame_final_raw", "test_median_raw")
+           "ame_final_raw", "test_median_raw", *RECOVERY_COLUMNS)
 
 
 @dataclass
@@ -112,6 +116,11 @@ def _caption(columns: Sequence[str]) -> str:
         notes.append("`tail_*`: the last 1,000 training stimuli;")
     if any(c.startswith("test_") for c in columns):
         notes.append("`test_*`: the greedy test on held-out textures;")
+    if any(c in RECOVERY_COLUMNS for c in columns):
+        notes.append("`pre_*`: the training error over the 1,000 stimuli before an insult's "
+                     "onset (offset), `peak_after_*`: the highest mean over 50 stimuli after "
+                     "it, `recovery_*`: stimuli until such a mean is back within 1.5x the "
+                     "level before (in stimuli; a seed that never recovered is left out);")
     return " ".join(notes).removesuffix(";") + ("." if len(notes) > 1 else "")
 
 

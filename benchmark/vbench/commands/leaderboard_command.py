@@ -9,7 +9,7 @@ import click
 
 from vbench.commands.options import DEFAULT_DB
 from vbench.errors import VbenchError
-from vbench.figures import ame_curves, diagnostic_curves, error_boxes
+from vbench.figures import ame_curves, diagnostic_curves, error_boxes, recovery_curves
 from vbench.leaderboard import Row, build_rows, csv_text, html_table, markdown
 from vbench.publication import published_sections, write_publication
 from vbench.results import ResultStore
@@ -82,7 +82,10 @@ def _write(dbs: tuple[str, ...], scenarios: tuple[str, ...], folder: Path,
                                         f"{name}: greedy test"),
                     "diagnostics": diagnostic_curves(
                         store, runs, folder / f"{name}_diagnostics.png",
-                        f"{name}: controller diagnostics in training")}
+                        f"{name}: controller diagnostics in training"),
+                    "recovery": recovery_curves(
+                        store, runs, folder / f"{name}_recovery.png",
+                        f"{name}: AME around the insults' onset and offset")}
                 for kind, done in drawn.items():
                     if not done:  # not this time: a figure of an earlier publication goes
                         (folder / f"{name}_{kind}.png").unlink(missing_ok=True)
