@@ -1,11 +1,21 @@
-"""What the simulator backends of the head share: their common parameters, and the
-camera, head model and vergence range those give."""
+"""What the simulator backends of the head share: their common parameters (a scene among
+them), and the camera, head model and vergence range those give."""
 
 from __future__ import annotations
 
-from pydantic import Field, model_validator
+from typing import Any
 
-from vbench.api import CameraModel, ComponentError, Params
+from pydantic import (
+    Field,
+    SerializationInfo,
+    SerializerFunctionWrapHandler,
+    ValidationInfo,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
+
+from vbench.api import SCENE_PARAM, CameraModel, ComponentError, Params, Scene
 from vbench_headmodel import HeadModel
 
 
@@ -22,12 +32,43 @@ class SimulatedHeadParams(Params):
                               description="gray level around the plane (sensor fill is 0)")
     vergence_min_deg: float = Field(0.0, ge=-10.0, le=90.0, description="lowest vergence")
     vergence_max_deg: float = Field(20.0, ge=-10.0, le=90.0, description="highest vergence")
+    scene: Scene | None = Field(
+        None, description="textured objects (planes, boxes, spheres) replacing the stimulus "
+        "plane or in front of it (vbench.api.Scene; docs/backends.md#scenes); the ground "
+        "truth is the surface the cyclopean gaze ray meets first. None: the stimulus plane "
+        "alone")
 
     @model_validator(mode="after")
     def _check_range(self) -> SimulatedHeadParams:
         if self.vergence_min_deg >= self.vergence_max_deg:
             raise ValueError("vergence_min_deg must be below vergence_max_deg")
         return self
+
+    @field_validator("scene")
+    @classmethod
+    def _check_view(cls, scene: Scene | None, info: ValidationInfo) -> Scene | None:
+        """Objects fixed in the head frame must show in an eye at some vergence."""
+        data = info.data
+        needed = ("width", "height", "focal_px", "baseline_m", "vergence_min_deg",
+                  "vergence_max_deg")
+        if scene is None or not all(key in data for key in needed):
+            return scene
+        camera = CameraModel(data["width"], data["height"], data["focal_px"],
+                             data["baseline_m"])
+        problems = scene.view_problems(camera, (data["vergence_min_deg"],
+                                                data["vergence_max_deg"]))
+        if problems:
+            raise ValueError("; ".join(problems))
+        return scene
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: SerializerFunctionWrapHandler, info: SerializationInfo
+              ) -> dict[str, Any]:
+        """No scene, no ``scene`` key: the jobs of the stimulus plane keep their keys."""
+        dump: dict[str, Any] = handler(self)
+        if self.scene is None:
+            dump.pop(SCENE_PARAM, None)
+        return dump
 
 
 def simulated_head(backend: str, params: SimulatedHeadParams, head: HeadModel | None

@@ -28,6 +28,16 @@ the central 128 px windows match planar's within 0.25 px (texture position, medi
 0.01-0.03 px) and 0.13 px (disparity); they match planar's ``trilinear`` sampling
 closer still (tests/unit/backends).
 
+Scenes (``scene`` parameter, :class:`vbench.api.Scene`): each object is a mocap body
+holding its textured mesh (:mod:`vbench_headmodel.scene`, geom group 0) and the exact
+primitive it stands for (a box, a sphere, a plane as a 20 um thick box; group 2, never
+drawn). Its textures are uploaded once, beside the stimulus texture, which every surface
+textured ``"stimulus"`` shares. Per stimulus the objects move to
+:meth:`~vbench.api.Scene.placements` and ``mj_ray`` casts the cyclopean gaze ray (from
+the head's origin along +z) at the group-2 primitives: the distance to the first one is
+``depth_m``, whose vergence is the target. The gray background quad (group 1) is drawn
+but not ray-tested.
+
 Threads: Mesa's llvmpipe rasterizes with ``LP_NUM_THREADS`` threads, set to 1 here
 (``render_threads``) unless the environment says otherwise: vbench runs one job per
 core, and a 128 px window is too small to gain from more (measured: the same speed).
@@ -48,16 +58,25 @@ from vbench.api import (
     Box,
     ComponentError,
     Eye,
+    GazeHit,
+    SceneObject,
     Texture,
+    scene_texture,
 )
 from vbench.geometry import render_on_sensor
 from vbench_headmodel import CAMERAS, HeadModel, to_mjcf
+from vbench_headmodel.scene import PLANE_HALF_THICKNESS_M, object_mesh
 from vbench_headmodel.simulated import SimulatedHeadParams, simulated_head
 from vbench_mujoco import gl
 
 # The near and far clipping planes (m) and where the background quad hangs.
 NEAR_M = 0.01
 FAR_M = 1000.0
+
+# Geom groups: what the eyes draw, the background (drawn, not ray-tested), the primitives
+# the gaze ray is cast at (never drawn); the head's shell is HeadModel.HEAD_GROUP.
+DRAWN_GROUP, BACKGROUND_GROUP, RAY_GROUP = 0, 1, 2
+STIMULUS = "stimulus"
 
 # The backend whose GL context is current in this thread (several may live in a process).
 _current: list[object] = [None]
@@ -126,6 +145,14 @@ class MujocoBackend(Backend):
         self._pair_box: Box | None = None  # the box of the last right-eye request
         self._paired: tuple[Box, int, np.ndarray] | None = None  # a right image rendered early
         self._closed = False
+        # the scene: its objects' fixed textures (None: the stimulus'), where they stand
+        scene = p.scene
+        self._objects: tuple[SceneObject, ...] = () if scene is None else scene.objects
+        self._object_textures = [scene_texture(item.texture, f"scene.objects.{i}.texture")
+                                 for i, item in enumerate(self._objects)]
+        self._plane = scene is None or scene.stimulus_plane
+        self._placements: tuple[tuple[float, float, float], ...] = ()
+        self._hit = GazeHit(self._depth, STIMULUS)
 
     @classmethod
     def create(cls, params: MujocoParams, context: BackendContext | None = None) -> MujocoBackend:
@@ -168,24 +195,46 @@ class MujocoBackend(Backend):
                       usertexcoord=[0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0],
                       userface=[0, 2, 1, 0, 3, 2],
                       inertia=mj.mjtMeshInertia.mjMESH_INERTIA_SHELL)
-        body = spec.worldbody.add_body(name="stimulus", mocap=True, pos=[0.0, 0.0, self._depth])
-        body.add_geom(name="stimulus", type=mj.mjtGeom.mjGEOM_MESH, meshname="stimulus",
-                      material="stimulus", contype=0, conaffinity=0, group=0)
+        surfaces: list[str] = []  # the mocap bodies, in order: the stimulus plane, the objects
+        if self._plane:
+            body = spec.worldbody.add_body(name=STIMULUS, mocap=True,
+                                           pos=[0.0, 0.0, self._depth])
+            body.add_geom(name=STIMULUS, type=mj.mjtGeom.mjGEOM_MESH, meshname="stimulus",
+                          material="stimulus", contype=0, conaffinity=0, group=DRAWN_GROUP)
+            body.add_geom(name=f"{STIMULUS}/ray", type=mj.mjtGeom.mjGEOM_BOX,
+                          size=[half, half, PLANE_HALF_THICKNESS_M], contype=0,
+                          conaffinity=0, group=RAY_GROUP)
+            surfaces.append(STIMULUS)
+        fixed = self._add_objects(spec, surfaces)
         distance = p.background_distance_m
         spec.worldbody.add_geom(
             name="background", type=mj.mjtGeom.mjGEOM_BOX, pos=[0.0, 0.0, distance],
-            size=[10.0 * distance, 10.0 * distance, 0.01], contype=0, conaffinity=0, group=0,
-            rgba=[p.background, p.background, p.background, 1.0])
+            size=[10.0 * distance, 10.0 * distance, 0.01], contype=0, conaffinity=0,
+            group=BACKGROUND_GROUP, rgba=[p.background, p.background, p.background, 1.0])
         model = spec.compile()
+        for name, pixels in fixed.items():  # before the render context uploads them
+            texture_id = mj.mj_name2id(model, mj.mjtObj.mjOBJ_TEXTURE, name)
+            start, count = int(model.tex_adr[texture_id]), pixels.size * 3
+            model.tex_data[start:start + count] = np.repeat(_bytes(pixels).reshape(-1), 3)
         if self._render is not None:
             self._render.free()
         self._model, self._data = model, mj.MjData(model)
         self._render = mj.MjrContext(model, mj.mjtFontScale.mjFONTSCALE_100)
         mj.mjr_setBuffer(mj.mjtFramebuffer.mjFB_OFFSCREEN, self._render)
-        self._scene = mj.MjvScene(model, maxgeom=16)
+        self._scene = mj.MjvScene(model, maxgeom=16 + len(surfaces))
         self._option = mj.MjvOption()
         self._option.geomgroup[:] = 0
-        self._option.geomgroup[0] = 1  # the head's shell (HeadModel.HEAD_GROUP) stays out
+        self._option.geomgroup[DRAWN_GROUP] = 1  # the head's shell (HEAD_GROUP) stays out,
+        self._option.geomgroup[BACKGROUND_GROUP] = 1  # and the ray's primitives
+        self._ray_groups = np.zeros(6, np.uint8)
+        self._ray_groups[RAY_GROUP] = 1
+        self._ray_geom = np.zeros(1, np.int32)
+        body_ids = [mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, name) for name in surfaces]
+        self._mocap = {name: int(model.body_mocapid[body]) for name, body in
+                       zip(surfaces, body_ids, strict=True)}
+        self._surface_of = {int(geom): surfaces[body_ids.index(int(model.geom_bodyid[geom]))]
+                            for geom in range(model.ngeom)
+                            if model.geom_group[geom] == RAY_GROUP}
         self._camera = mj.MjvCamera()
         self._camera.type = mj.mjtCamera.mjCAMERA_FIXED
         self._perturb = mj.MjvPerturb()
@@ -200,6 +249,44 @@ class MujocoBackend(Backend):
         self._posed = False
         self._version += 1
 
+    def _add_objects(self, spec: Any, surfaces: list[str]) -> dict[str, np.ndarray]:
+        """The scene's objects as mocap bodies: a drawn mesh and the primitive the gaze ray
+        is cast at; returns the fixed textures to write (by texture name)."""
+        mj = self._mj
+        fixed: dict[str, np.ndarray] = {}
+        for index, (item, texture) in enumerate(zip(self._objects, self._object_textures,
+                                                    strict=True)):
+            name = f"scene.objects.{index}"
+            material = "stimulus"
+            if texture is not None:
+                material = f"{name}/texture"
+                size = texture.pixels.shape
+                spec.add_texture(name=material, type=mj.mjtTexture.mjTEXTURE_2D,
+                                 width=size[1], height=size[0], nchannel=3,
+                                 builtin=mj.mjtBuiltin.mjBUILTIN_FLAT, rgb1=[0.5] * 3,
+                                 rgb2=[0.5] * 3)
+                made = spec.add_material(name=material, specular=0.0, shininess=0.0,
+                                         reflectance=0.0, emission=0.0)
+                made.textures[mj.mjtTextureRole.mjTEXROLE_RGB] = material
+                fixed[material] = texture.pixels
+            mesh = object_mesh(item)
+            spec.add_mesh(name=name, uservert=mesh.vertices.reshape(-1).tolist(),
+                          usertexcoord=mesh.uvs.reshape(-1).tolist(),
+                          userface=mesh.faces.reshape(-1).tolist(),
+                          inertia=mj.mjtMeshInertia.mjMESH_INERTIA_SHELL)
+            body = spec.worldbody.add_body(name=name, mocap=True, pos=list(item.position_m))
+            body.add_geom(name=name, type=mj.mjtGeom.mjGEOM_MESH, meshname=name,
+                          material=material, contype=0, conaffinity=0, group=DRAWN_GROUP)
+            hx, hy, hz = item.half_extents_m
+            if item.kind == "sphere":
+                kind, size3 = mj.mjtGeom.mjGEOM_SPHERE, [hx, 0.0, 0.0]
+            else:
+                kind, size3 = mj.mjtGeom.mjGEOM_BOX, [hx, hy, max(hz, PLANE_HALF_THICKNESS_M)]
+            body.add_geom(name=f"{name}/ray", type=kind, size=size3, contype=0, conaffinity=0,
+                          group=RAY_GROUP)
+            surfaces.append(name)
+        return fixed
+
     # --- state ---------------------------------------------------------------------
 
     def set_stimulus(self, texture: Texture, depth_m: float) -> None:
@@ -211,7 +298,9 @@ class MujocoBackend(Backend):
         pixels = texture.pixels
         if pixels.ndim != 2 or pixels.shape[0] != pixels.shape[1]:
             raise ComponentError(f"mujoco: texture '{texture.name}' must be a square 2-D array")
+        placements = self._place(float(depth_m))
         self._depth = float(depth_m)
+        self._placements = placements
         size = int(pixels.shape[0])
         if size != self._texture_size:
             self._build(size)
@@ -220,13 +309,44 @@ class MujocoBackend(Backend):
             self._shown = pixels
         self._posed = False
         self._version += 1
+        self._hit = self._cast_gaze() if self.params.scene is not None else GazeHit(
+            self._depth, STIMULUS)
+
+    def _place(self, depth_m: float) -> tuple[tuple[float, float, float], ...]:
+        """The objects' centres for a stimulus at ``depth_m``, each checked in view."""
+        scene = self.params.scene
+        if scene is None:
+            return ()
+        problems = scene.view_problems(self.camera, self.vergence_limits, depth_m)
+        placements = scene.placements(depth_m)
+        limit = self.params.background_distance_m / 2.0
+        for index, (item, centre) in enumerate(zip(scene.objects, placements, strict=True)):
+            if centre[2] + item.half_extents_m[2] >= limit:
+                problems.append(f"objects.{index} reaches beyond z = {limit:g} m (half the "
+                                "background_distance_m)")
+        if problems:
+            raise ComponentError("mujoco: at the stimulus depth "
+                                 f"{depth_m:g} m: scene." + "; scene.".join(problems))
+        return placements
+
+    def _cast_gaze(self) -> GazeHit:
+        """``mj_ray`` from the head's origin along +z at the surfaces' primitives."""
+        if not self._posed:
+            self._pose()
+        mj = self._mj
+        distance = mj.mj_ray(self._model, self._data, np.zeros(3), np.array([0.0, 0.0, 1.0]),
+                             self._ray_groups, 1, -1, self._ray_geom)
+        if distance < 0:
+            raise ComponentError(f"mujoco: at the stimulus depth {self._depth:g} m the "
+                                 "cyclopean gaze ray meets no surface of the scene: add a "
+                                 "background")
+        return GazeHit(float(distance), self._surface_of[int(self._ray_geom[0])])
 
     def _upload(self, pixels: np.ndarray) -> None:
         model = self._model
-        gray = np.clip(np.asarray(pixels, dtype=np.float32), 0.0, 1.0) * 255.0 + 0.5
         start = int(model.tex_adr[0])
         count = self._texture_size * self._texture_size * 3
-        model.tex_data[start:start + count] = np.repeat(gray.astype(np.uint8).reshape(-1), 3)
+        model.tex_data[start:start + count] = np.repeat(_bytes(pixels).reshape(-1), 3)
         self._make_current()
         self._mj.mjr_uploadTexture(model, self._render, 0)
 
@@ -243,7 +363,15 @@ class MujocoBackend(Backend):
 
     @property
     def depth_m(self) -> float:
-        return self._depth
+        return self._hit.depth_m if self.params.scene is not None else self._depth
+
+    def gaze_hit(self) -> GazeHit:
+        return self._hit
+
+    @property
+    def placements(self) -> tuple[tuple[float, float, float], ...]:
+        """Where the scene's objects stand for the current stimulus (head frame, m)."""
+        return self._placements
 
     def _pose(self) -> None:
         """Joint angles and the stimulus' place, then the kinematics of the cameras only."""
@@ -252,7 +380,10 @@ class MujocoBackend(Backend):
         for eye, joint in self.head.pan_joints.items():
             data.qpos[self._qpos[joint.name]] = math.radians(
                 self.head.pan_for_vergence(self._vergence, eye))
-        data.mocap_pos[0] = (0.0, 0.0, self._depth)
+        if self._plane:
+            data.mocap_pos[self._mocap[STIMULUS]] = (0.0, 0.0, self._depth)
+        for index, centre in enumerate(self._placements):
+            data.mocap_pos[self._mocap[f"scene.objects.{index}"]] = centre
         mj.mj_kinematics(self._model, data)
         mj.mj_camlight(self._model, data)
         self._posed = True
@@ -359,3 +490,9 @@ class MujocoBackend(Backend):
             self._render = None
         self._context.free()
         _current[0] = None
+
+
+def _bytes(pixels: np.ndarray) -> np.ndarray:
+    """Gray levels in [0, 1] as bytes (rounded)."""
+    gray = np.clip(np.asarray(pixels, dtype=np.float32), 0.0, 1.0) * 255.0 + 0.5
+    return gray.astype(np.uint8)

@@ -15,7 +15,7 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from vbench.api import (
     Backend,
@@ -48,6 +48,18 @@ class PlanarParams(Params):
         "mipmap", description="texture sampling: the pyramid level nearest the depth's "
         "minification (mipmap), a blend of the two nearest (trilinear), or always the "
         "full-resolution texture (full: aliases beyond ~1 m)")
+    scene: None = Field(
+        None, exclude=True, description="not supported: planar renders one fronto-parallel "
+        "plane; a scene of objects needs backend 'mujoco' or 'pybullet'")
+
+    @field_validator("scene", mode="before")
+    @classmethod
+    def _no_scene(cls, value: object) -> None:
+        if value is not None:
+            raise ValueError("planar renders one fronto-parallel textured plane and shows no "
+                             "scene of objects: use backend 'mujoco' or 'pybullet' for a "
+                             "scene (docs/backends.md#scenes)")
+        return None
 
     @model_validator(mode="after")
     def _check_range(self) -> PlanarParams:

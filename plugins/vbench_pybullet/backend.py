@@ -23,6 +23,15 @@ swapped with ``changeVisualShape``. Nearest-texel sampling costs accuracy: over 
 natural textures at 0.5 / 1 / 2 m and alpha*, alpha* +- 1 deg the central 128 px windows
 match planar's within ~0.55 px (texture position) and ~0.45 px (disparity); medians
 0.03-0.07 and 0.01-0.17 px (tests/unit/backends).
+
+Scenes (``scene`` parameter, :class:`vbench.api.Scene`): each object is a static body
+whose visual shape is its textured mesh (:mod:`vbench_headmodel.scene`) and whose
+collision shape is the exact primitive it stands for (a box, a sphere, a plane as a
+2 cm slab behind it), so ``rayTest`` sees what MuJoCo's ``mj_ray`` sees. Each surface shows
+the mip level planar's rule picks for its own distance and texture. Per stimulus the
+objects move to :meth:`~vbench.api.Scene.placements` and the cyclopean gaze ray (from the
+head's origin along +z) is cast: the distance to the first body is ``depth_m``, whose
+vergence is the target.
 """
 
 from __future__ import annotations
@@ -48,13 +57,21 @@ from vbench.api import (
     CameraModel,
     ComponentError,
     Eye,
+    GazeHit,
+    SceneObject,
     Texture,
+    scene_texture,
 )
 from vbench.geometry import render_on_sensor
 from vbench_headmodel import EYE_LINKS, HeadModel, to_urdf
+from vbench_headmodel.scene import object_mesh, texels_per_pixel
 from vbench_headmodel.simulated import SimulatedHeadParams, simulated_head
 
 PIP_HINT = "install the pybullet extra: pip install 'vbench[pybullet]'"
+STIMULUS = "stimulus"
+# A plane's collision shape: a slab this half thick just behind it (Bullet's ray cast
+# misses a very thin box by its ~1 mm margin)
+PLANE_SLAB_M = 0.01
 NEAR_M = 0.01
 FAR_M = 100.0
 
@@ -167,7 +184,17 @@ class PybulletBackend(Backend):
         self._numpy = bool(pb.isNumpyEnabled())
         self._robot = self._load_head()
         self._joints, self._links = self._index_joints()
-        self._stimulus = self._make_stimulus()
+        scene = p.scene
+        self._plane = scene is None or scene.stimulus_plane
+        self._stimulus = self._make_stimulus() if self._plane else -1
+        self._objects: tuple[SceneObject, ...] = () if scene is None else scene.objects
+        self._object_textures = [scene_texture(item.texture, f"scene.objects.{i}.texture")
+                                 for i, item in enumerate(self._objects)]
+        self._bodies = [self._make_object(item) for item in self._objects]
+        self._surface_of = {body: f"scene.objects.{i}" for i, body in enumerate(self._bodies)}
+        self._surface_of[self._stimulus] = STIMULUS
+        self._object_shown: list[tuple[int, int] | None] = [None] * len(self._objects)
+        self._placements: tuple[tuple[float, float, float], ...] = ()
         # by the identity of the pixels (names need not be unique), which are held here
         self._pixels: dict[int, np.ndarray] = {}
         self._mips: dict[int, list[np.ndarray]] = {}
@@ -178,6 +205,7 @@ class PybulletBackend(Backend):
         self._vergence = 0.5 * (self.vergence_limits[0] + self.vergence_limits[1])
         self._views: dict[str, list[float]] = {}
         self._projections: dict[Box, list[float]] = {}
+        self._hit = GazeHit(self._depth, STIMULUS)
 
     @classmethod
     def create(cls, params: PybulletParams,
@@ -222,9 +250,39 @@ class PybulletBackend(Backend):
                                      uvs=uvs, normals=[[0.0, 0.0, -1.0]] * 4,
                                      rgbaColor=[1.0, 1.0, 1.0, 1.0],
                                      physicsClientId=self._client)
+        collision = pb.createCollisionShape(
+            pb.GEOM_BOX, halfExtents=[half, half, PLANE_SLAB_M],
+            collisionFramePosition=[0.0, 0.0, PLANE_SLAB_M], physicsClientId=self._client)
         return int(pb.createMultiBody(baseMass=0.0, baseVisualShapeIndex=shape,
+                                      baseCollisionShapeIndex=collision,
                                       basePosition=[0.0, 0.0, 1.0],
                                       physicsClientId=self._client))
+
+    def _make_object(self, item: SceneObject) -> int:
+        """A scene object: its textured mesh to draw, its exact primitive for the ray."""
+        pb, client = self._pb, self._client
+        mesh = object_mesh(item)
+        uvs = mesh.uvs.copy()
+        uvs[:, 1] = 1.0 - uvs[:, 1]  # TinyRenderer's v runs bottom-up
+        visual = pb.createVisualShape(pb.GEOM_MESH, vertices=mesh.vertices.tolist(),
+                                      indices=mesh.faces.reshape(-1).tolist(),
+                                      uvs=uvs.tolist(), normals=mesh.normals.tolist(),
+                                      rgbaColor=[1.0, 1.0, 1.0, 1.0], physicsClientId=client)
+        hx, hy, hz = item.half_extents_m
+        if item.kind == "sphere":
+            collision = pb.createCollisionShape(pb.GEOM_SPHERE, radius=hx,
+                                                physicsClientId=client)
+        elif item.kind == "plane":
+            collision = pb.createCollisionShape(
+                pb.GEOM_BOX, halfExtents=[hx, hy, PLANE_SLAB_M],
+                collisionFramePosition=[0.0, 0.0, PLANE_SLAB_M], physicsClientId=client)
+        else:
+            collision = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[hx, hy, hz],
+                                                physicsClientId=client)
+        return int(pb.createMultiBody(baseMass=0.0, baseVisualShapeIndex=visual,
+                                      baseCollisionShapeIndex=collision,
+                                      basePosition=list(item.position_m),
+                                      physicsClientId=client))
 
     def _load_texture(self, pixels: np.ndarray) -> int:
         handle, path = tempfile.mkstemp(suffix=".bmp", prefix="vbench_texture_")
@@ -250,23 +308,74 @@ class PybulletBackend(Backend):
         if pixels.ndim != 2 or pixels.shape[0] != pixels.shape[1]:
             raise ComponentError(f"pybullet: texture '{texture.name}' must be a square 2-D "
                                  "array")
+        placements = self._place(float(depth_m))
+        ident = self._chain(pixels)
+        self._texture = texture
+        self._depth = float(depth_m)
+        self._placements = placements
+        if self._plane:
+            key = (ident, self.level())
+            self._show(self._stimulus, key)
+            self._shown = key
+            self._pb.resetBasePositionAndOrientation(self._stimulus, [0.0, 0.0, self._depth],
+                                                     [0.0, 0.0, 0.0, 1.0],
+                                                     physicsClientId=self._client)
+        for index, (item, fixed, centre) in enumerate(zip(
+                self._objects, self._object_textures, placements, strict=True)):
+            shown = pixels if fixed is None else fixed.pixels
+            chain = self._mips[self._chain(shown)]
+            key = (id(shown), self._level(chain, texels_per_pixel(
+                item, shown.shape[1], centre[2], self.camera.focal_px)))
+            if key != self._object_shown[index]:
+                self._show(self._bodies[index], key)
+                self._object_shown[index] = key
+            self._pb.resetBasePositionAndOrientation(self._bodies[index], list(centre),
+                                                     [0.0, 0.0, 0.0, 1.0],
+                                                     physicsClientId=self._client)
+        self._hit = self._cast_gaze() if self.params.scene is not None else GazeHit(
+            self._depth, STIMULUS)
+
+    def _chain(self, pixels: np.ndarray) -> int:
+        """The mip chain of ``pixels``, made once (by identity: names need not be unique)."""
         ident = id(pixels)
         if ident not in self._mips:
             self._pixels[ident] = pixels
             self._mips[ident] = mip_chain(pixels) if self.params.sampling == "mipmap" \
                 else [np.asarray(pixels, dtype=np.float32)]
-        self._texture = texture
-        self._depth = float(depth_m)
-        key = (ident, self.level())
+        return ident
+
+    def _show(self, body: int, key: tuple[int, int]) -> None:
+        """Put level ``key[1]`` of the chain ``key[0]`` on ``body`` (loaded once)."""
         if key not in self._textures:
-            self._textures[key] = self._load_texture(self._mips[ident][key[1]])
-        if key != self._shown:
-            self._pb.changeVisualShape(self._stimulus, -1, textureUniqueId=self._textures[key],
-                                       physicsClientId=self._client)
-            self._shown = key
-        self._pb.resetBasePositionAndOrientation(self._stimulus, [0.0, 0.0, self._depth],
-                                                 [0.0, 0.0, 0.0, 1.0],
-                                                 physicsClientId=self._client)
+            self._textures[key] = self._load_texture(self._mips[key[0]][key[1]])
+        self._pb.changeVisualShape(body, -1, textureUniqueId=self._textures[key],
+                                   physicsClientId=self._client)
+
+    def _place(self, depth_m: float) -> tuple[tuple[float, float, float], ...]:
+        """The objects' centres for a stimulus at ``depth_m``, each checked in view."""
+        scene = self.params.scene
+        if scene is None:
+            return ()
+        problems = scene.view_problems(self.camera, self.vergence_limits, depth_m)
+        placements = scene.placements(depth_m)
+        for index, (item, centre) in enumerate(zip(scene.objects, placements, strict=True)):
+            if centre[2] + item.half_extents_m[2] >= FAR_M / 2:
+                problems.append(f"objects.{index} reaches beyond z = {FAR_M / 2:g} m")
+        if problems:
+            raise ComponentError("pybullet: at the stimulus depth "
+                                 f"{depth_m:g} m: scene." + "; scene.".join(problems))
+        return placements
+
+    def _cast_gaze(self) -> GazeHit:
+        """``rayTest`` from the head's origin along +z: the first body and its distance."""
+        hit = self._pb.rayTest([0.0, 0.0, 0.0], [0.0, 0.0, FAR_M],
+                               physicsClientId=self._client)[0]
+        body = int(hit[0])
+        if body < 0 or body not in self._surface_of:
+            raise ComponentError(f"pybullet: at the stimulus depth {self._depth:g} m the "
+                                 "cyclopean gaze ray meets no surface of the scene: add a "
+                                 "background")
+        return GazeHit(float(hit[2]) * FAR_M, self._surface_of[body])
 
     def level(self) -> int:
         """The mip level shown: planar's rule, log2 of the texels per pixel at the fixation
@@ -274,10 +383,15 @@ class PybulletBackend(Backend):
         if self._texture is None:
             raise ComponentError("pybullet: no stimulus yet")
         chain = self._mips[id(self._texture.pixels)]
+        size = self._texture.pixels.shape[0]
+        return self._level(chain, self._depth * size / (self.camera.focal_px
+                                                        * self.params.plane_size_m))
+
+    @staticmethod
+    def _level(chain: list[np.ndarray], texels_per_pixel: float) -> int:
+        """log2 of the texels per pixel, rounded and clamped to the chain."""
         if len(chain) == 1:
             return 0
-        size = self._texture.pixels.shape[0]
-        texels_per_pixel = self._depth * size / (self.camera.focal_px * self.params.plane_size_m)
         level = min(max(math.log2(max(texels_per_pixel, 1e-9)), 0.0), len(chain) - 1.0)
         return round(level)
 
@@ -293,7 +407,15 @@ class PybulletBackend(Backend):
 
     @property
     def depth_m(self) -> float:
-        return self._depth
+        return self._hit.depth_m if self.params.scene is not None else self._depth
+
+    def gaze_hit(self) -> GazeHit:
+        return self._hit
+
+    @property
+    def placements(self) -> tuple[tuple[float, float, float], ...]:
+        """Where the scene's objects stand for the current stimulus (head frame, m)."""
+        return self._placements
 
     def eye_pose(self, eye: Eye) -> tuple[np.ndarray, np.ndarray]:
         """The eye camera's camera-to-world rotation (CV axes: x right, y down, z along the
