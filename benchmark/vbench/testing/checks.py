@@ -14,6 +14,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from vbench.api import (
+    SCENE_PARAM,
     Backend,
     BackendContext,
     Box,
@@ -173,7 +174,118 @@ def check_backend(target: str | ComponentSpec, *, params: Mapping[str, Any] | No
     finally:
         first.close()
         second.close()
+    _check_backend_scene(checker, {**_example_values(checker.spec.params), **(params or {})})
     return checker.report
+
+
+#: The kit's scene: a noise-textured background plane at 2.5 m and, on the gaze ray, a
+#: 0.2 m box wearing the stimulus texture, centred at the stimulus depth (jittered a little).
+KIT_SCENE: dict[str, Any] = {"objects": [
+    {"kind": "plane", "size_m": [5.0], "position_m": [0.0, 0.0, 2.5], "texture": "noise:7"},
+    {"kind": "box", "size_m": [0.2], "anchor": "stimulus", "position_m": [0.0, 0.0, 0.0],
+     "jitter_m": [0.02, 0.02, 0.0]}]}
+KIT_BACKGROUND_M, KIT_BOX_HALF_M = 2.5, 0.1
+
+
+def _check_backend_scene(checker: _Checker, raw: Mapping[str, Any]) -> None:
+    """A backend with a ``scene`` parameter shows the kit's scene and reports the surface the
+    cyclopean gaze ray meets first (the box in front, the background when the box stands
+    behind it), with a target that nulls the disparity there; one without refuses a scene
+    at validation, naming the key."""
+    model = checker.spec.params
+    name = "scene: refused at validation, naming the key"
+    try:
+        scened = model.model_validate({**raw, SCENE_PARAM: KIT_SCENE})
+    except ValidationError as exc:
+        with checker.check(name):
+            if not any(SCENE_PARAM in map(str, e["loc"]) for e in exc.errors()):
+                raise checker.fail(name, f"the errors name {[e['loc'] for e in exc.errors()]}, "
+                                   f"not '{SCENE_PARAM}'") from None
+        checker.skip("scene: the gaze ray's first surface", "the backend shows no scene")
+        return
+    checker.skip(name, "the backend takes a scene")
+    check = "scene: bad objects refused at validation, naming the key"
+    with checker.check(check):
+        bad: dict[str, tuple[dict[str, Any], str]] = {
+            "behind the eyes": ({"position_m": [0.0, 0.0, -0.5]}, "position_m"),
+            "an unknown texture": ({"texture": "no-such-texture-anywhere"}, "texture")}
+        for what, (change, key) in bad.items():
+            objects = [KIT_SCENE["objects"][0], {**KIT_SCENE["objects"][1], "anchor": "head",
+                                                 **change}]
+            try:
+                model.model_validate({**raw, SCENE_PARAM: {"objects": objects}})
+            except ValidationError as exc:
+                where = [".".join(map(str, e["loc"])) for e in exc.errors()]
+                if not any(SCENE_PARAM in w and (key in w or key in e["msg"] or "objects.1"
+                                                 in e["msg"])
+                           for w, e in zip(where, exc.errors(), strict=True)):
+                    raise checker.fail(check, f"an object {what} was refused at {where}, "
+                                       f"naming neither {SCENE_PARAM}...{key} nor the "
+                                       "object") from None
+            else:
+                raise checker.fail(check, f"an object {what} was accepted")
+
+    def build() -> Backend:
+        seed = _context_seed()
+        backend = checker.spec.build(scened, BackendContext(np.random.default_rng(seed), seed))
+        if not isinstance(backend, Backend):
+            raise checker.fail("scene: builds", f"the factory returned {type(backend).__name__}")
+        return backend
+
+    with checker.check("scene: builds"):
+        first, second = build(), build()
+    try:
+        _check_scene_pair(checker, first, second)
+    finally:
+        first.close()
+        second.close()
+
+
+def _check_scene_pair(checker: _Checker, first: Backend, second: Backend) -> None:
+    texture = noise_texture(512, seed=3)
+    camera = first.camera
+    window = camera.central_box(min(96, camera.width), min(64, camera.height))
+    check = "scene: the gaze ray's first surface"
+    # the box's front face at d - 0.1 m; at 3.2 m it stands behind the background
+    cases = {0.8: ("scene.objects.1", 0.8 - KIT_BOX_HALF_M),
+             1.6: ("scene.objects.1", 1.6 - KIT_BOX_HALF_M),
+             3.2: ("scene.objects.0", KIT_BACKGROUND_M)}
+    with checker.check(check):
+        for depth, (surface, expected) in cases.items():
+            first.set_stimulus(texture, depth)
+            hit = first.gaze_hit()
+            if hit.surface != surface or abs(hit.depth_m - expected) > 2e-3:
+                raise checker.fail(check, f"stimulus depth {depth} m: the gaze ray met "
+                                   f"{hit.surface} at {hit.depth_m:.4f} m, expected {surface} "
+                                   f"at {expected:.4f} m")
+            if not math.isclose(first.depth_m, hit.depth_m, abs_tol=1e-9) or not math.isclose(
+                    first.target_vergence_deg(), camera.target_vergence_deg(hit.depth_m),
+                    abs_tol=1e-6):
+                raise checker.fail(check, f"stimulus depth {depth} m: depth_m {first.depth_m} "
+                                   f"and the target {first.target_vergence_deg():.4f} deg do "
+                                   f"not follow the gaze hit at {hit.depth_m:.4f} m")
+            target = first.target_vergence_deg()
+            if not math.isclose(first.set_vergence(target), target, abs_tol=1e-6):
+                continue
+            disparity = _centre_disparity(first.render("left", window),
+                                          first.render("right", window))
+            if abs(disparity) > 0.5:
+                raise checker.fail(check, f"stimulus depth {depth} m: at the target "
+                                   f"{target:.3f} deg the centre disparity on {surface} is "
+                                   f"{disparity:+.2f} px (want 0)")
+    check = "scene: deterministic"
+    with checker.check(check):
+        for backend in (first, second):
+            backend.set_stimulus(texture, 1.1)
+            backend.set_vergence(4.0)
+        box = camera.central_box(min(128, camera.width), min(128, camera.height))
+        if first.gaze_hit() != second.gaze_hit():
+            raise checker.fail(check, f"two builds met {first.gaze_hit()} and "
+                               f"{second.gaze_hit()}")
+        for eye in ("left", "right"):
+            if not np.array_equal(first.render(eye, box), second.render(eye, box)):
+                raise checker.fail(check, f"two builds render the {eye} eye's scene "
+                                   "differently")
 
 
 def _check_backend_pair(checker: _Checker, first: Backend, second: Backend) -> None:
