@@ -31,7 +31,8 @@ collision shape is the exact primitive it stands for (a box, a sphere, a plane a
 the mip level planar's rule picks for its own distance and texture. Per stimulus the
 objects move to :meth:`~vbench.api.Scene.placements` and the cyclopean gaze ray (from the
 head's origin along +z) is cast: the distance to the first body is ``depth_m``, whose
-vergence is the target.
+vergence is the target (on a sphere, which Bullet's cast misses by up to ~3 mm, the
+distance is solved exactly once ``rayTest`` has named it).
 """
 
 from __future__ import annotations
@@ -375,7 +376,15 @@ class PybulletBackend(Backend):
             raise ComponentError(f"pybullet: at the stimulus depth {self._depth:g} m the "
                                  "cyclopean gaze ray meets no surface of the scene: add a "
                                  "background")
-        return GazeHit(float(hit[2]) * FAR_M, self._surface_of[body])
+        distance = float(hit[2]) * FAR_M
+        surface = self._surface_of[body]
+        if surface != STIMULUS:  # Bullet casts at a sphere within ~3 mm: solve it exactly
+            index = self._bodies.index(body)
+            item, (x, y, z) = self._objects[index], self._placements[index]
+            radius = item.half_extents_m[0]
+            if item.kind == "sphere" and x * x + y * y < radius * radius:
+                distance = z - math.sqrt(radius * radius - x * x - y * y)
+        return GazeHit(distance, surface)
 
     def level(self) -> int:
         """The mip level shown: planar's rule, log2 of the texels per pixel at the fixation
