@@ -108,13 +108,14 @@ def _around(curve: np.ndarray, events: Events, kind: str, period: int
 
 def recovery_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: str
                     ) -> bool:
-    """The AME (eq. 8) around the onset and the offset of the insults, a panel each: mean
-    over seeds, shaded between the lowest and highest seed, x in training iterations
-    from the event. Returns False, drawing nothing, if no trained run has an onset after
-    iteration 0 or an offset.
+    """The AME (eq. 8, a centred window) around the insults' onset and offset: a row of
+    panels per condition, one per event, a line per controller (mean over seeds, shaded
+    between the lowest and the highest seed), x in training iterations from the event.
+    Returns False, drawing nothing, if no trained run has an onset after 0 or an offset.
     """
-    panels: dict[str, list[tuple[str, np.ndarray, np.ndarray, int]]] = {}
-    for label, group in _groups([run for run in runs if run.trained]).items():
+    Line = tuple[str, np.ndarray, np.ndarray, int]
+    panels: dict[tuple[str, str], list[Line]] = {}
+    for _, condition, controller, group in group_runs(run for run in runs if run.trained):
         events = stored_events(group[0].config["perturbations"])
         if not events.any:
             continue
@@ -125,36 +126,41 @@ def recovery_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, titl
         for kind in ("onset", "offset"):
             pieces = [piece for curve in curves
                       if (piece := _around(curve, events, kind, period)) is not None]
-            if not pieces or min(piece[1].size for piece in pieces) == 0:
+            length = min((piece[1].size for piece in pieces), default=0)
+            if length == 0:
                 continue
-            first = pieces[0][0]
-            length = min(piece[1].size for piece in pieces)
             stack = np.stack([piece[1][:length] for piece in pieces])
-            panels.setdefault(kind, []).append(
-                (f"{label} (n={len(pieces)})", (first + np.arange(length)) * period, stack,
-                 getattr(events, kind)))
+            iterations = (pieces[0][0] + np.arange(length)) * period
+            panels.setdefault((condition, kind), []).append(
+                (f"{controller} (n={len(pieces)})", iterations, stack, getattr(events, kind)))
     if not panels:
         return False
-    figure, grid = plt.subplots(1, len(panels), squeeze=False,
-                                figsize=(6.0 * len(panels), 4.5))
-    for axes, kind in zip(grid[0], [k for k in ("onset", "offset") if k in panels],
-                          strict=True):
-        for label, iterations, stack, _ in panels[kind]:
-            mean = stack.mean(axis=0)
-            (line,) = axes.plot(iterations, mean, label=label, lw=1.2)
-            axes.fill_between(iterations, stack.min(axis=0), stack.max(axis=0),
-                              color=line.get_color(), alpha=0.15, lw=0)
-        at = sorted({event for *_, event in panels[kind]})
-        axes.axvline(0.0, color="grey", lw=0.8, ls="--")
-        axes.set_yscale("log")
-        axes.set_xlabel(f"training iterations from the {kind} (at {', '.join(map(str, at))})")
-        axes.set_ylabel("AME (deg)")
-        axes.set_title(f"after the {kind}", fontsize=9)
-        axes.grid(True, which="both", alpha=0.3)
-        axes.legend(fontsize=6)
+    conditions = list(dict.fromkeys(condition for condition, _ in panels))
+    kinds = [kind for kind in ("onset", "offset") if any(k == kind for _, k in panels)]
+    figure, grid = plt.subplots(len(conditions), len(kinds), squeeze=False,
+                                figsize=(6.0 * len(kinds), 3.4 * len(conditions)))
+    for r, condition in enumerate(conditions):
+        for c, kind in enumerate(kinds):
+            axes = grid[r][c]
+            lines = panels.get((condition, kind))
+            if not lines:
+                axes.set_visible(False)
+                continue
+            for label, iterations, stack, _ in lines:
+                (line,) = axes.plot(iterations, stack.mean(axis=0), label=label, lw=1.2)
+                axes.fill_between(iterations, stack.min(axis=0), stack.max(axis=0),
+                                  color=line.get_color(), alpha=0.15, lw=0)
+            at = ", ".join(str(event) for event in sorted({line[3] for line in lines}))
+            axes.axvline(0.0, color="grey", lw=0.8, ls="--")
+            axes.set_yscale("log")
+            axes.set_xlabel(f"training iterations from the {kind} (at {at})", fontsize=8)
+            axes.set_ylabel("AME (deg)", fontsize=8)
+            axes.set_title(f"{condition}: after the {kind}", fontsize=9)
+            axes.grid(True, which="both", alpha=0.3)
+            axes.legend(fontsize=6)
     figure.suptitle(title)
     figure.tight_layout()
-    figure.savefig(path, dpi=120)
+    figure.savefig(path, dpi=110)
     plt.close(figure)
     return True
 
