@@ -8,7 +8,6 @@ how many seeds it pools and the versions and git revisions they ran with.
 from __future__ import annotations
 
 import csv
-import html
 import io
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -162,24 +161,3 @@ def csv_text(rows: Sequence[Row]) -> str:
         writer.writerow(line)
     return buffer.getvalue()
 
-
-def _html_table(header: Sequence[str], body: Iterable[Sequence[object]]) -> str:
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in header)
-    rows = "".join("<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in cells)
-                   + "</tr>" for cells in body)
-    return f"<table>\n<thead><tr>{head}</tr></thead>\n<tbody>{rows}</tbody>\n</table>\n"
-
-
-def html_table(rows: Sequence[Row], title: str) -> str:
-    columns = table_columns(rows)
-    page = f"<h2>{html.escape(title)}</h2>\n" + _html_table(
-        ("condition", "controller", "seeds", *columns),
-        ((row.condition, row.controller, len(row.seeds),
-          *(row.cells[c].format() for c in columns)) for row in rows))
-    learned = learned_columns(rows)
-    if learned:
-        page += "<p>What the controllers learned</p>\n" + _html_table(
-            ("condition", "controller", *learned),
-            ((row.condition, row.controller, *_learned_cells(row, learned))
-             for row in rows if row.learned))
-    return page

@@ -108,6 +108,8 @@ class RunRow:
     duration_s: float | None
     finished_at: str | None
     traceback: str | None = None
+    host: str | None = None
+    scenario_file: str | None = None
 
     @property
     def protocol(self) -> ProtocolConfig:
@@ -296,7 +298,7 @@ class ResultStore:
     def runs(self, scenario: str | None = None, status: str | None = None) -> list[RunRow]:
         query = ("SELECT id, job_key, scenario, condition_id, controller, backend, seed_index, "
                  "status, metrics_json, config_json, versions_json, timing_json, git_revision, "
-                 "error, duration_s, finished_at, traceback FROM runs")
+                 "error, duration_s, finished_at, traceback, host, scenario_file FROM runs")
         clauses, args = [], []
         if scenario is not None:
             clauses.append("scenario = ?")
@@ -310,7 +312,7 @@ class ResultStore:
         return [RunRow(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7],
                        json.loads(row[8] or "{}"), json.loads(row[9]),
                        json.loads(row[10] or "{}"), json.loads(row[11] or "{}"), row[12],
-                       row[13], row[14], row[15], row[16])
+                       row[13], row[14], row[15], row[16], row[17], row[18])
                 for row in self._db.execute(query, args)]
 
     def scenarios(self) -> list[str]:

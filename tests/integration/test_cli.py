@@ -85,7 +85,9 @@ def test_leaderboard_tables_and_figures(tmp_path: Path, capsys: pytest.CaptureFi
     assert (out / "smoke.csv").read_text().startswith("scenario,condition,controller")
     assert (out / "smoke_ame.png").stat().st_size > 1000
     assert (out / "smoke_test.png").stat().st_size > 1000
-    assert "<table>" in (out / "index.html").read_text()
+    assert 'href="smoke.html"' in (out / "index.html").read_text()
+    assert '<table class="results sortable">' in (out / "smoke.html").read_text()
+    assert (out / "data" / "smoke.json").is_file() and (out / "assets" / "site.css").is_file()
     assert not (out / "smoke_diagnostics.png").exists()  # the random policy reports none
     assert main(["leaderboard", "--db", db, "--scenario", "nope", "--out", str(out)]) == 2
     assert "no finished runs of nope" in capsys.readouterr().err
@@ -124,7 +126,8 @@ def test_a_publication_keeps_the_sections_of_the_other_scenarios(tmp_path: Path)
     assert table.index("## other") < table.index("## smoke")  # in order of name
     assert "| default | random | 1 |" in table.split("## smoke")[1]
     page = (out / "index.html").read_text()
-    assert page.count("<h2>") == 2 and page.count("<!doctype html>") == 1
+    assert 'href="other.html"' in page and 'href="smoke.html"' in page  # both records kept
+    assert page.count("<!doctype html>") == 1
     assert main(["leaderboard", "--db", second, "--out", str(out), "--no-figures"]) == 0
     assert (out / "README.md").read_text() == table  # publishing again changes nothing
     assert (out / "index.html").read_text() == page
@@ -132,7 +135,9 @@ def test_a_publication_keeps_the_sections_of_the_other_scenarios(tmp_path: Path)
     assert main(["leaderboard", "--db", first, "--out", str(out), "--no-figures"]) == 0
     table = (out / "README.md").read_text()
     assert "| default | random | 2 |" in table.split("## smoke")[1] and "## other" in table
-    assert table.count("## smoke") == 1 and (out / "index.html").read_text().count("<h2>") == 2
+    assert table.count("## smoke") == 1 and 'href="other.html"' in (out / "index.html"
+                                                                    ).read_text()
+    assert "<td>random</td><td data-sort=\"2\">2</td>" in (out / "smoke.html").read_text()
 
 
 def test_landscape_probes_stored_controllers(tmp_path: Path,

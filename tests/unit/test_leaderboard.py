@@ -13,7 +13,6 @@ from vbench.leaderboard import (
     Row,
     bootstrap_mean,
     csv_text,
-    html_table,
     markdown,
 )
 
@@ -54,9 +53,8 @@ def test_what_controllers_learned_gets_its_own_table_and_csv_columns() -> None:
                            "learned/coarse_matched_high,learned/fine_matched,"
                            "learned/fine_matched_low,learned/fine_matched_high")
     assert first.endswith("0.9,0.9,0.9,0.75,0.75,0.75") and second.endswith("nan,nan,nan")
-    assert "What the controllers learned" in html_table(rows, "s")
 
 
 def test_without_summaries_there_is_no_learned_table() -> None:
     rows = [row("a", {})]
-    assert "learned" not in markdown(rows, "s") + csv_text(rows) + html_table(rows, "s")
+    assert "learned" not in markdown(rows, "s") + csv_text(rows)

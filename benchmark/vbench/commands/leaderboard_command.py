@@ -10,9 +10,11 @@ import click
 from vbench.commands.options import DEFAULT_DB
 from vbench.errors import VbenchError
 from vbench.figures import ame_curves, diagnostic_curves, error_boxes, recovery_curves
-from vbench.leaderboard import Row, build_rows, csv_text, html_table, markdown
+from vbench.leaderboard import Row, build_rows, csv_text, markdown
 from vbench.publication import published_sections, write_publication
 from vbench.results import ResultStore
+from vbench.site import build_site
+from vbench.site.records import scenario_record, write_record
 
 
 @click.command()
@@ -65,16 +67,16 @@ def _write(dbs: tuple[str, ...], scenarios: tuple[str, ...], folder: Path,
             raise VbenchError(f"{', '.join(dbs)}: no finished runs"
                               + (f" of {', '.join(scenarios)}" if scenarios else ""))
         names = sorted(source)
-        sections, pages = published_sections(folder)
+        sections = published_sections(folder)
         kept = len(set(sections) - set(names))
         for name in names:
             mine = [row for row in rows if row.scenario == name]
             sections[name] = markdown(mine, name)
-            pages[name] = html_table(mine, name)
             (folder / f"{name}.csv").write_text(csv_text(mine), encoding="utf-8")
+            store = source[name][1]
+            runs = store.runs(scenario=name, status="finished")
+            write_record(folder, scenario_record(name, mine, runs))
             if figures:
-                store = source[name][1]
-                runs = store.runs(scenario=name, status="finished")
                 drawn = {
                     "ame": ame_curves(store, runs, folder / f"{name}_ame.png",
                                       f"{name}: AME in training"),
@@ -89,6 +91,7 @@ def _write(dbs: tuple[str, ...], scenarios: tuple[str, ...], folder: Path,
                 for kind, done in drawn.items():
                     if not done:  # not this time: a figure of an earlier publication goes
                         (folder / f"{name}_{kind}.png").unlink(missing_ok=True)
-        write_publication(folder, sections, pages)
+        write_publication(folder, sections)
+        build_site(folder)
     click.echo(f"wrote {len(rows)} row(s) of {len(names)} scenario(s) to {folder}/"
                + (f" (kept the sections of {kept} other scenario(s))" if kept else ""))
