@@ -13,6 +13,7 @@ Besides this module a plugin may use the helpers of :mod:`vbench.imaging` and
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 import struct
@@ -188,7 +189,10 @@ def _known_texture_set(name: str) -> None:
         return
     known = registry.components.get("texture_set", {})
     if known and name not in known:
-        raise ValueError(f"unknown texture set {name!r} (available: {', '.join(sorted(known))})")
+        close = difflib.get_close_matches(name, list(known), n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise ValueError(f"unknown texture set {name!r}{hint} (available: "
+                         f"{', '.join(sorted(known))})")
 
 
 class SceneObject(Params):
