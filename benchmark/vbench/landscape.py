@@ -61,7 +61,8 @@ def probe_landscape(backend: Backend, eyes: Eyes, controller: Controller,
                     offsets_deg: np.ndarray) -> Landscape:
     """Probe ``controller`` at every offset, for every texture at every depth.
 
-    All perturbations of ``eyes`` act; the offsets are from the target they leave.
+    The perturbations act as in the test (as training left them: one removed by its offset
+    is off, a ramp at its end value); the offsets are from the target they leave.
     """
     eyes.set_iteration(None)
     controller.set_training(False)

@@ -20,8 +20,12 @@ from vbench.results import ResultStore, RunRow
 CHECKPOINTS = (10_000, 50_000)
 #: Recovery after an insult's onset or offset mid-training (vbench.recovery); only
 #: scenarios with such a schedule have them, so other tables keep their columns.
-RECOVERY_COLUMNS = ("pre_onset", "peak_after_onset", "recovery_stimuli", "pre_offset",
-                    "peak_after_offset", "recovery_after_offset")
+RECOVERY_COLUMNS = ("pre_onset", "peak_after_onset", "recovery_stimuli", "recovered",
+                    "pre_offset", "peak_after_offset", "recovery_after_offset",
+                    "recovered_after_offset")
+#: Columns a seed may lack by what it did (a seed that never recovered has no recovery
+#: time): they do not count against how many seeds a row pools.
+SOMETIMES_MISSING = frozenset({"recovery_stimuli", "recovery_after_offset"})
 COLUMNS = ("ame_final", "tail_mean", "tail_median", "test_median", "test_q1", "test_q3",
            "ame_final_raw", "test_median_raw", *RECOVERY_COLUMNS)
 
@@ -119,7 +123,8 @@ def _caption(columns: Sequence[str]) -> str:
         notes.append("`pre_*`: the training error over the 1,000 stimuli before an insult's "
                      "onset (offset), `peak_after_*`: the highest mean over 50 stimuli after "
                      "it, `recovery_*`: stimuli until such a mean is back within 1.5x the "
-                     "level before (in stimuli; a seed that never recovered is left out);")
+                     "level before (in stimuli; a seed that never recovered is left out), "
+                     "`recovered*`: the share of seeds that did;")
     return " ".join(notes).removesuffix(";") + ("." if len(notes) > 1 else "")
 
 
@@ -130,7 +135,8 @@ def markdown(rows: Sequence[Row], title: str) -> str:
              "|---|---|---|" + "---|" * len(columns)]
     for row in rows:
         cells = " | ".join(row.cells[c].format() for c in columns)
-        pooled = min((row.cells[c].count for c in columns), default=len(row.seeds))
+        pooled = min((row.cells[c].count for c in columns if c not in SOMETIMES_MISSING),
+                     default=len(row.seeds))
         seeds = str(len(row.seeds)) if pooled == len(row.seeds) else f"{pooled} of {len(row.seeds)}"
         lines.append(f"| {row.condition} | {row.controller} | {seeds} | {cells} |")
     lines.append("")

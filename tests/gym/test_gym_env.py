@@ -318,3 +318,26 @@ def test_the_intrinsic_coder_can_start_from_a_stored_state(registry: Registry,
     from_state = rewards({**small, "init_state": str(tmp_path / "seed{seed}.npz")})
     assert from_state == rewards({**small, "init_state": str(tmp_path / "seed0.npz")})
     assert from_state != rewards(small)
+
+
+def test_an_offset_removes_the_insult_and_a_ramp_grows_it() -> None:
+    """The env follows a schedule's offset and ramp as vbench's loop does."""
+    pan = {"name": "pan", "params": {"angle": 4.0}, "onset": 20, "offset": 50}
+    env = gym.make("vbench/Vergence-v0", **SHORT, perturbations=[pan], episode_stimuli=10)
+    _, info = env.reset(seed=0)
+    shifted = set()
+    for _ in range(80):
+        if info["error_deg"] != info["error_raw_deg"]:
+            shifted.add(info["iteration"])
+        _, _, _, _, info = env.step(5)
+    assert shifted == set(range(20, 50))
+    ramp = {"name": "pan", "params": {}, "ramp": {"param": "angle", "values": [0.0, 4.0],
+                                                  "iterations": [0, 80]}}
+    env = gym.make("vbench/Vergence-v0", **SHORT, perturbations=[ramp], episode_stimuli=10)
+    _, info = env.reset(seed=0)
+    shifts = []
+    for step in range(80):
+        if step % 10 == 0:
+            shifts.append(info["error_raw_deg"] - info["error_deg"])
+        _, _, _, _, info = env.step(5)
+    assert shifts[0] == 0.0 and all(abs(b) > abs(a) for a, b in zip(shifts, shifts[1:]))

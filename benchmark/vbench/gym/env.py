@@ -115,9 +115,11 @@ class VergenceEnv(gym.Env[Observation, Any]):
             self._coder_eyes = (self._eyes if self._coder.frame_size == self.layout.frame_size
                                 else Eyes(parts.backend, scheduled, self._coder.frame_size))
         training = self.phase == "train"
-        # the onsets still to come (those at 0 are on from the start)
-        self._pending = sorted({item.onset for item in scheduled if item.onset > 0}
-                               if training else set())
+        # where the insults change still to come (onsets, offsets, a ramp's steps; those
+        # at 0 are in place from the start)
+        self._pending = sorted(point for point in self._eyes.change_points(
+            self.config.stimulus_period, self.config.iterations) if point > 0
+                               ) if training else []
         for eyes in {id(e): e for e in (self._eyes, self._coder_eyes) if e}.values():
             eyes.set_iteration(0 if training else None)
         self._schedule_rng = np.random.default_rng(seeds.schedule if training else seeds.test)
@@ -146,9 +148,10 @@ class VergenceEnv(gym.Env[Observation, Any]):
         self._apply_onsets(new_stimulus=True)
 
     def _apply_onsets(self, new_stimulus: bool) -> bool:
-        """Switch on the insults whose onset has come; re-aim at the target then.
+        """Switch the insults as their schedules say (an onset, an offset, a ramp's
+        step) once that iteration has come; re-aim at the target then.
 
-        (An onset inside a stimulus that an early ``reset()`` left takes effect on the
+        (A change inside a stimulus that an early ``reset()`` left takes effect on the
         next stimulus, as it would have in vbench's loop by then.)
         """
         assert self._eyes is not None

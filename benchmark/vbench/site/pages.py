@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from matplotlib import colormaps
 
+from vbench.leaderboard import RECOVERY_COLUMNS
 from vbench.metrics import Estimate
 from vbench.site.aggregates import Profile
 from vbench.site.overview import Condition, Entry, Grid
@@ -201,7 +202,7 @@ def _row_head(row: RowRecord) -> str:
 
 def results_table(record: ScenarioRecord) -> str:
     """The key columns, with the interval bar and the paper's value where it has one."""
-    columns = [c for c in KEY_COLUMNS if c in record.columns]
+    columns = [c for c in (*KEY_COLUMNS, *RECOVERY_COLUMNS) if c in record.columns]
     rows = []
     for row in record.rows:
         paper = paper_values(record.scenario, row.plugin, row.insult, row.backend, row.trained)
