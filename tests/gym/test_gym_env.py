@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import warnings
 from pathlib import Path
 from typing import Any
@@ -340,4 +341,4 @@ def test_an_offset_removes_the_insult_and_a_ramp_grows_it() -> None:
         if step % 10 == 0:
             shifts.append(info["error_raw_deg"] - info["error_deg"])
         _, _, _, _, info = env.step(5)
-    assert shifts[0] == 0.0 and all(abs(b) > abs(a) for a, b in zip(shifts, shifts[1:]))
+    assert shifts[0] == 0.0 and all(abs(b) > abs(a) for a, b in itertools.pairwise(shifts))
