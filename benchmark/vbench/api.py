@@ -32,6 +32,8 @@ from vbench.geometry import Box, CameraModel
 __all__ = [
     "COMMAND_PROBE",
     "PAPER_ACTIONS_DEG",
+    "SCENE_MAX_SIZE_M",
+    "SCENE_MIN_SIZE_M",
     "SCENE_NEAR_M",
     "SCENE_PARAM",
     "SCENE_TEXTURES",
@@ -153,6 +155,8 @@ class TextureSet:
 SCENE_PARAM = "scene"
 #: The nearest any surface of a scene may come to the eyes (its nearest z, m).
 SCENE_NEAR_M = 0.05
+#: The least and the largest size of a scene object (its side or diameter), m.
+SCENE_MIN_SIZE_M, SCENE_MAX_SIZE_M = 0.01, 1000.0
 #: The texture references a scene object takes.
 SCENE_TEXTURES = ('"stimulus" (the texture set_stimulus shows)', '"gray:LEVEL" (uniform, '
                   '0..1)', '"noise:SEED" (seeded smooth noise, 512 px)', '"SET[INDEX]" (texture '
@@ -230,8 +234,9 @@ class SceneObject(Params):
         if len(size) not in counts:
             raise ValueError(f"a {kind} takes {' or '.join(map(str, counts))} size(s), got "
                              f"{len(size)}")
-        if not all(math.isfinite(s) and s > 0 for s in size):
-            raise ValueError(f"sizes must be positive, got {list(size)}")
+        if not all(math.isfinite(s) and SCENE_MIN_SIZE_M <= s <= SCENE_MAX_SIZE_M for s in size):
+            raise ValueError(f"sizes are {SCENE_MIN_SIZE_M:g} to {SCENE_MAX_SIZE_M:g} m, got "
+                             f"{list(size)}")
         return size
 
     @field_validator("jitter_m")

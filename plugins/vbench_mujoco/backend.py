@@ -211,7 +211,10 @@ class MujocoBackend(Backend):
             name="background", type=mj.mjtGeom.mjGEOM_BOX, pos=[0.0, 0.0, distance],
             size=[10.0 * distance, 10.0 * distance, 0.01], contype=0, conaffinity=0,
             group=BACKGROUND_GROUP, rgba=[p.background, p.background, p.background, 1.0])
-        model = spec.compile()
+        try:
+            model = spec.compile()
+        except ValueError as error:  # MuJoCo's compiler names the element it refused
+            raise ComponentError(f"mujoco: cannot compile the scene: {error}") from None
         for name, pixels in fixed.items():  # before the render context uploads them
             texture_id = mj.mj_name2id(model, mj.mjtObj.mjOBJ_TEXTURE, name)
             start, count = int(model.tex_adr[texture_id]), pixels.size * 3

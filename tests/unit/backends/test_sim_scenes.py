@@ -239,6 +239,7 @@ BAD_SCENES: dict[str, tuple[dict[str, Any], str]] = {
     "a bad gray": ({"texture": "gray:2"}, r"objects\.1\.texture: .*gray level"),
     "a box of two sizes": ({"size_m": [0.1, 0.2]},
                            r"objects\.1\.size_m: a box takes 1 or 3"),
+    "a speck": ({"size_m": [0.001]}, r"objects\.1\.size_m: sizes are 0\.01 to 1000 m"),
 }
 
 
