@@ -87,6 +87,19 @@ class Head:
                           float(target_deg)):
             raise ComponentError(f"head {self.port}: does not answer a move of joint {joint}")
 
+    def stop(self, joint: int) -> None:
+        """Stop the joint where it is (the board's stop: no new target is sent)."""
+        if not self._call("stop", self._position.stop, joint):
+            raise ComponentError(f"head {self.port}: refused to stop joint {joint}")
+
+    def target(self, joint: int) -> float:
+        """The joint's position reference (deg): where the board moves it to."""
+        value = self._yarp.DVector(1)
+        if not self._call("getTargetPosition", self._position.getTargetPosition, joint,
+                          value):
+            raise ComponentError(f"head {self.port}: cannot read the target of joint {joint}")
+        return float(value[0])
+
     def encoder(self, joint: int) -> tuple[float, float]:
         """The joint's position (deg) and its timestamp (s, the board's clock).
 
