@@ -13,6 +13,7 @@ from __future__ import annotations
 import itertools
 import math
 import os
+import sys
 import time
 from typing import Any
 
@@ -22,8 +23,14 @@ from vbench.api import Backend, BackendContext, Box, CameraModel, ComponentError
 from vbench_icub import stimulus, yarp_env
 from vbench_icub.cameras_client import StereoCameras
 from vbench_icub.head import Head
-from vbench_icub.network import require_name_server
+from vbench_icub.network import name_server_answers, require_name_server
 from vbench_icub.params import IcubParams
+from vbench_icub.providers import (
+    FixedStimulus,
+    OperatorStimulus,
+    PortStimulus,
+    StimulusProvider,
+)
 
 _instances = itertools.count()  # local port names stay unique within a process
 
@@ -38,12 +45,13 @@ class IcubBackend(Backend):
         self._yarp.Network.init()
         self._head: Head | None = None
         self._cameras: StereoCameras | None = None
-        self._stimulus: Any = None
+        self._stimulus: StimulusProvider | None = None
         self._failure: str | None = None
         self._frames: tuple[np.ndarray, np.ndarray] | None = None
         self._frames_after = 0.0
         self._shown: stimulus.Shown | None = None
-        self._loaded: set[str] = set()
+        self._moving = False  # a command was sent and its motion not seen done
+        self._server_checked = time.monotonic()
         #: this client's ports are named under it
         self.local_prefix = local = f"{p.local_prefix.rstrip('/')}/{os.getpid()}-{next(_instances)}"
         try:
@@ -56,6 +64,7 @@ class IcubBackend(Backend):
                 self._yarp, {"left": p.port("left"), "right": p.port("right")}, local,
                 p.carrier, p.width, p.height)
             self._stimulus = self._open_stimulus(f"{local}/stimulus:o")
+            self._server_checked = time.monotonic()
             self._vergence = self._head.encoder(p.vergence_joint)[0]
         except BaseException:
             self.close()
@@ -93,17 +102,14 @@ class IcubBackend(Backend):
             head.move(joint, wanted)
             head.wait_motion_done(joint, self._motion_timeout(abs(wanted - start)))
 
-    def _open_stimulus(self, local: str) -> Any:
-        port = self._yarp.Port()
-        port.setTimeout(self.params.timeout_s)
-        if not port.open(local):
-            raise ComponentError(f"cannot open the local port {local}")
-        remote = self.params.stimulus_port
-        if not self._yarp.Network.connect(local, remote):
-            port.close()
-            raise ComponentError(f"stimulus port {remote}: cannot connect to it (is "
-                                 f"`vbench icub sim` running?)")
-        return port
+    def _open_stimulus(self, local: str) -> StimulusProvider:
+        p = self.params
+        if p.stimulus == "fixed":
+            assert p.depth_m is not None  # checked by IcubParams
+            return FixedStimulus(p.depth_m)
+        if p.stimulus == "operator":
+            return OperatorStimulus(sys.stdin, sys.stderr)
+        return PortStimulus(self._yarp, p.stimulus_port, local, p.timeout_s)
 
     def _motion_timeout(self, distance_deg: float) -> float:
         return distance_deg / self.params.speed_deg_s * 1.5 + self.params.timeout_s
@@ -114,36 +120,32 @@ class IcubBackend(Backend):
         self._check_alive()
         if depth_m <= 0:
             raise ComponentError(f"icub: stimulus depth must be positive, got {depth_m}")
-        key = stimulus.texture_key(texture)
+        assert self._stimulus is not None
         try:
-            if key not in self._loaded:
-                shown = self._show(key, depth_m)
-                if shown is None:
-                    self._ask(stimulus.load_request(self._yarp, key, texture.pixels), "loaded")
-            self._loaded.add(key)
-            shown = self._show(key, depth_m)
-            if shown is None:
-                raise ComponentError(f"stimulus port {self.params.stimulus_port}: forgot the "
-                                     f"texture {key} it just loaded")
+            self._check_name_server()
+            shown = self._stimulus.show(texture, depth_m)
         except ComponentError as exc:
             self._fail(str(exc))
         self._shown = shown
         self._frames = None
         self._frames_after = max(self._frames_after, float(self._yarp.now()))
 
-    def _show(self, key: str, depth_m: float) -> stimulus.Shown | None:
-        reply = self._ask(stimulus.show_request(self._yarp, key, depth_m), "shown", "unknown")
-        return stimulus.parse_shown(reply)
+    def _check_name_server(self) -> None:
+        """The name server still answers (asked at most every ``name_server_check_s``).
 
-    def _ask(self, request: Any, *expected: str) -> Any:
-        reply = self._yarp.Bottle()
-        port = self.params.stimulus_port
-        if not self._stimulus.write(request, reply) or reply.size() == 0:
-            raise ComponentError(f"stimulus port {port} does not answer")
-        if reply.get(0).asString() not in expected:
-            raise ComponentError(f"stimulus port {port} answered {reply.toString()!r} to "
-                                 f"{request.get(0).asString()!r}")
-        return reply
+        Connections made stay up without it, but nothing could reconnect (a restarted
+        head, a camera): the run stops while it is safe to."""
+        p = self.params
+        if time.monotonic() - self._server_checked < p.name_server_check_s:
+            return
+        if not name_server_answers(self._yarp, p.timeout_s):
+            raise ComponentError(f"the YARP name server does not answer any more (was "
+                                 f"yarpserver stopped?) ({self._server_describe()})")
+        self._server_checked = time.monotonic()
+
+    def _server_describe(self) -> str:
+        contact = self._yarp.Network.getNameServerContact()
+        return f"{contact.getHost()}:{contact.getPort()}"
 
     def set_vergence(self, vergence_deg: float) -> float:
         self._check_alive()
@@ -155,10 +157,12 @@ class IcubBackend(Backend):
         step = min(max(wanted, self._vergence - p.max_step_deg), self._vergence + p.max_step_deg)
         target = min(max(step, low), high)
         try:
+            self._moving = True
             self._head.move(p.vergence_joint, target)
             if p.wait == "motion_done":
                 done = self._head.wait_motion_done(
                     p.vergence_joint, self._motion_timeout(abs(target - self._vergence)))
+                self._moving = False
             else:
                 done = float(self._yarp.now())
             if p.settle_s > 0:
@@ -167,8 +171,12 @@ class IcubBackend(Backend):
             self._frames_after = max(done, self._frames_after)
             self._frames = self._take_pair()  # by then a reading after `done` is in, too
             self._vergence = self._head.wait_encoder_after(p.vergence_joint, done, p.timeout_s)
+            self._moving = False
         except ComponentError as exc:
             self._fail(str(exc))
+        except BaseException:  # Ctrl-C (KeyboardInterrupt), or anything else: stop the eyes
+            self._halt()
+            raise
         return self._vergence
 
     def _take_pair(self) -> tuple[np.ndarray, np.ndarray]:
@@ -209,14 +217,26 @@ class IcubBackend(Backend):
 
     def _fail(self, message: str) -> None:
         self._failure = message
+        self._halt()
         raise ComponentError(f"icub: {message}; the backend stopped (no further motion)")
+
+    def _halt(self) -> None:
+        """Stop a motion under way where it is (a stop, not a new target); never raises."""
+        if self._moving and self._head is not None:
+            self._moving = False
+            try:
+                self._head.stop(self.params.vergence_joint)
+            except ComponentError as exc:
+                print(f"icub: could not stop the vergence joint ({exc})", file=sys.stderr,
+                      flush=True)
 
     def _check_alive(self) -> None:
         if self._failure is not None:
             raise ComponentError(f"icub: stopped earlier ({self._failure}); no further motion")
 
     def close(self) -> None:
-        """Close every port and the control board (safe to call twice)."""
+        """Stop a motion under way; close every port and the control board (safe twice)."""
+        self._halt()
         if self._cameras is not None:
             self._cameras.close()
             self._cameras = None

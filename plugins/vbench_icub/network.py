@@ -32,3 +32,8 @@ def require_name_server(yarp: Any, timeout_s: float) -> None:
         host, port = server
         raise ComponentError(f"the YARP name server {host}:{port} does not answer (is "
                              f"yarpserver running? `vbench icub sim` starts one)")
+
+
+def name_server_answers(yarp: Any, timeout_s: float) -> bool:
+    """Whether the configured name server answers within ``timeout_s``."""
+    return bool(yarp.Network.checkNetwork(timeout_s))

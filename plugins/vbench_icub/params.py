@@ -16,8 +16,17 @@ class IcubParams(Params):
     head_port: str = Field("", description="the head's control board (default ROBOT/head)")
     left_port: str = Field("", description="left camera port (default ROBOT/cam/left)")
     right_port: str = Field("", description="right camera port (default ROBOT/cam/right)")
+    stimulus: Literal["port", "fixed", "operator"] = Field(
+        "port", description="who shows the stimulus: the RPC port stimulus_port (the sim), a "
+        "fixed scene at depth_m (the protocol's textures and depths are ignored), or an "
+        "operator asked on the terminal to place each stimulus (run with --jobs 1)")
     stimulus_port: str = Field("/vbench/stimulus:i",
                                description="RPC port that shows a texture at a depth")
+    depth_m: float | None = Field(None, gt=0, le=100.0,
+                                  description="stimulus = 'fixed': the scene's measured depth, m")
+    name_server_check_s: float = Field(
+        1.0, ge=0.0, le=60.0, description="watchdog: ask the name server at most this often "
+        "whether it still answers (at a new stimulus; 0: at every one)")
     local_prefix: str = Field("/vbench/icub",
                               description="prefix of this client's ports (the pid is added)")
     carrier: str = Field("tcp", description="YARP carrier of the head and camera connections")
@@ -55,6 +64,9 @@ class IcubParams(Params):
     def _check(self) -> IcubParams:
         if self.vergence_min_deg >= self.vergence_max_deg:
             raise ValueError("vergence_min_deg must be below vergence_max_deg")
+        if (self.stimulus == "fixed") != (self.depth_m is not None):
+            raise ValueError("depth_m is the fixed scene's depth: set it exactly when "
+                             "stimulus = 'fixed'")
         joints = {self.vergence_joint, self.version_joint, self.tilt_joint}
         if len(joints) != 3:
             raise ValueError("vergence_joint, version_joint and tilt_joint must differ")

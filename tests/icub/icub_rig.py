@@ -20,7 +20,7 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -180,3 +180,31 @@ def start_sim(processes: Processes, *args: str, timeout_s: float = 90.0) -> Sim:
             sim.pids[started.group(1)] = int(started.group(2))
         if line == "ready":
             return sim
+
+
+def vbench(*args: str) -> list[str]:
+    """The argv of ``vbench ARGS`` (this interpreter's)."""
+    return [sys.executable, "-m", "vbench", *args]
+
+
+def wait_for(ready: Callable[[], bool], what: str, timeout_s: float,
+             process: subprocess.Popen[str] | None = None,
+             log: Callable[[], str] = str) -> None:
+    """Poll ``ready``; AssertionError naming ``what`` on time-out or if ``process`` ends."""
+    deadline = time.monotonic() + timeout_s
+    while not ready():
+        if process is not None and process.poll() is not None:
+            raise AssertionError(f"the process ended (code {process.returncode}) before "
+                                 f"{what}; its log:\n{log()}")
+        if time.monotonic() > deadline:
+            raise AssertionError(f"no {what} after {timeout_s:.0f} s; the log:\n{log()}")
+        time.sleep(0.05)
+
+
+def alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie does not)."""
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
