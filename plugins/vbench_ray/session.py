@@ -16,6 +16,7 @@ from types import ModuleType
 from typing import Any
 
 from vbench.api import THREAD_VARIABLES, ComponentError
+from vbench.numerics import pinned_variables
 from vbench_ray.params import HOST_PORT, RayParams
 
 PIP_HINT = "install the ray extra: pip install 'vbench[ray]'"
@@ -23,6 +24,8 @@ LOOPBACK = frozenset({"127.0.0.1", "localhost", "::1"})
 #: Set for every Ray process started here: no usage statistics leave the machine.
 QUIET_ENVIRONMENT = {"RAY_USAGE_STATS_ENABLED": "0"}
 ONE_THREAD = {name: "1" for name in THREAD_VARIABLES}
+#: What a task on a cluster's node runs with: one BLAS thread, the driver's pinned kernels.
+TASK_ENVIRONMENT = {**ONE_THREAD, **pinned_variables()}
 
 
 @dataclass(frozen=True)
@@ -63,7 +66,7 @@ def acquire(params: RayParams, workers: int) -> Iterator[RaySession]:
             _init(ray, f"the Ray cluster at {address}", address=address)
         head = target if address.startswith("ray://") else _gcs(ray)
         session = RaySession(ray, f"the Ray cluster at {address}", head,
-                             {"env_vars": ONE_THREAD})
+                             {"env_vars": TASK_ENVIRONMENT})
     try:
         yield session
     finally:
