@@ -231,7 +231,7 @@ backend = { params = { speed_deg_s = 2.0 } }
 
         wait_for(far_from_target, "slow motion with 1.5 deg to go", 60, run,
                  lambda: processes.log("run"))
-        target = watcher.target(5)
+        target, moving = watcher.target(5), watcher.encoder(5)[0]
         os.kill(run.pid, signal.SIGINT)
         assert run.wait(30) == 130, processes.log("run")
         stopped = watcher.encoder(5)[0]
@@ -239,6 +239,9 @@ backend = { params = { speed_deg_s = 2.0 } }
         assert watcher.encoder(5)[0] == pytest.approx(stopped, abs=1e-9)  # it stays
         assert watcher.target(5) == pytest.approx(stopped, abs=1e-6)  # stopped, no new target
         assert abs(target - stopped) > 0.5, (target, stopped)  # short of where it went
+        print(f"stopped {abs(stopped - moving):.3f} deg after the SIGINT (at 2 deg/s: "
+              f"{abs(stopped - moving) / 2.0 * 1000:.0f} ms), {abs(target - stopped):.2f} deg "
+              f"short of the target")
         log = processes.log("run")
         _clean(log)
         assert "interrupted" in log
