@@ -118,24 +118,21 @@ def test_a_run_in_operator_mode_waits_for_the_operator(
 
 
 def test_the_fig8_scenario_validates_with_its_training_before_it(tmp_path: Path) -> None:
-    """Trained in simulation (control, adaptation), tested on the robot: it validates (in a
-    fresh folder: the states it starts from come from the two scenarios before it)."""
+    """Trained in simulation (the control), tested on the robot: it validates (in a fresh
+    folder: the states it starts from come from the control scenario before it)."""
     fig8 = str(SCENARIOS / "icub_fig8.toml")
-    files = [str(SCENARIOS / name) for name in ("control.toml", "adaptation.toml")]
-    result = subprocess.run(vbench("validate", *files, fig8), cwd=tmp_path,
-                            capture_output=True, text=True, timeout=120)
+    result = subprocess.run(vbench("validate", str(SCENARIOS / "control.toml"), fig8),
+                            cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
     summary = "scenario 'icub_fig8', 5 condition(s), 1 controller(s), 1 seed(s) -> 5 job(s)"
-    assert summary in result.stdout
+    assert summary in result.stdout and "warning" not in result.stderr, result.stderr
     alone = subprocess.run(vbench("validate", fig8), cwd=tmp_path, capture_output=True,
                            text=True, timeout=120)
-    assert alone.returncode == 2 and "adaptation/blur4/adapting/seed0" in alone.stderr
-    # with the states in place, and a fixed scene instead of the operator
-    artifacts = tmp_path / "results" / "artifacts"
-    for state in ("control/default/aec", "adaptation/blur4/adapting",
-                  "adaptation/roll5/adapting", "adaptation/tilt2/adapting"):
-        (artifacts / state / "seed0").mkdir(parents=True)
-        (artifacts / state / "seed0" / "controller_state").write_bytes(b"")
+    assert alone.returncode == 2 and "control/default/aec/seed0" in alone.stderr
+    # with the state in place, and a fixed scene instead of the operator
+    state = tmp_path / "results" / "artifacts" / "control" / "default" / "aec" / "seed0"
+    state.mkdir(parents=True)
+    (state / "controller_state").write_bytes(b"")
     fixed = subprocess.run(vbench("validate", fig8, "--set", "backend.params.stimulus=fixed",
                                   "--set", "backend.params.depth_m=0.9"), cwd=tmp_path,
                            capture_output=True, text=True, timeout=120)
