@@ -107,11 +107,15 @@ def run_scripted_job(job: ScriptedJob, reporter: JobReporter) -> JobOutcome:
         (folder / f"{job.key}.{index}").touch()
     if job.die == "start":
         os._exit(7)
-    reporter("scripted", 0, 1)
-    if job.die == "after-progress":
-        os._exit(9)
-    time.sleep(job.sleep_s)
-    if job.die == "kill":
-        os.kill(os.getpid(), signal.SIGKILL)
-    reporter("scripted", 1, 1)
-    return JobOutcome(job.key, result=2 * job.value)
+    try:
+        reporter("scripted", 0, 1)
+        if job.die == "after-progress":
+            os._exit(9)
+        time.sleep(job.sleep_s)
+        if job.die == "kill":
+            os.kill(os.getpid(), signal.SIGKILL)
+        reporter("scripted", 1, 1)
+        return JobOutcome(job.key, result=2 * job.value)
+    finally:  # what a backend's close() does: stop the robot's eyes, say
+        if job.attempts:
+            (Path(job.attempts) / f"closed-{job.key}").touch()

@@ -70,9 +70,16 @@ class _PipeReporter:
         self.connection.send(("progress", phase, done, total))
 
 
+def _unwind(signum: int, frame: object) -> None:
+    """SIGTERM (the parent's interrupt) unwinds the running job, so its components close
+    (a robot's eyes stop) before the worker exits."""
+    raise SystemExit(128 + signum)
+
+
 def _worker_main(connection: Connection, parent: int) -> None:
     """Run the jobs the parent sends, one at a time, until it sends None or goes away."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _unwind)
     while True:
         try:
             task = connection.recv()

@@ -51,3 +51,17 @@ def test_deaths_at_any_point_fail_only_their_jobs(seed: int, tmp_path: Path) -> 
                       "kill": "signal SIGKILL"}[job.die]
             assert outcome.error is not None and f"died ({status}), 2 times" in outcome.error
     assert {key for key, *_ in progress} <= {job.key for job in jobs}
+
+
+def test_an_interrupt_lets_a_running_job_clean_up(tmp_path: Path) -> None:
+    """Ctrl-C terminates the workers that run a job; each unwinds its job (a backend
+    closes: the iCub's eyes stop) before it exits, instead of dying where it stood."""
+    job = ScriptedJob("long", 1, sleep_s=60.0, attempts=str(tmp_path))
+
+    def interrupt(key: str, phase: str, done: int, total: int) -> None:
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        ProcessPoolExecutor(context=ExecutorContext(workers=1)).run(
+            [job], run_scripted_job, lambda outcome: None, interrupt)
+    assert (tmp_path / "closed-long").exists()
