@@ -112,3 +112,17 @@ def test_an_interval_bar_says_what_it_draws() -> None:
     svg = interval_bar(Estimate(0.16, 0.15, 0.17, 5))
     assert 'aria-label="mean 0.16 deg, 95% CI 0.15 to 0.17"' in svg
     assert svg.count("<circle") == 1
+
+
+def test_a_page_shows_its_own_figures_only(tmp_path: Path) -> None:
+    from vbench.site.build import _figures
+
+    for name in ("control.csv", "control_starts_0_10.csv", "control_ame.png",
+                 "control_starts_0_10_ame.png", "control_bases_seed1.png",
+                 "roll_sweep_roll15_bases_tuning_seed1.png"):
+        (tmp_path / name).write_bytes(b"")
+    assert [f.file for f in _figures(tmp_path, "control")] == ["control_ame.png",
+                                                                "control_bases_seed1.png"]
+    (roll,) = _figures(tmp_path, "roll_sweep")
+    assert roll.caption == ("roll_sweep: What the AEC's bases encode under roll15, seed 1 "
+                            "(histograms).")

@@ -41,12 +41,20 @@ e = html.escape
 
 
 def _figures(folder: Path, name: str) -> list[pages.Figure]:
+    """The scenario's figures: ``<name>_*.png``, but for another scenario's whose name
+    starts as this one's does (``control_starts_0_10_ame.png`` is not the control's)."""
+    longer = [other.stem for other in folder.glob(f"{name}_*.csv")]
     found = []
     for path in sorted(folder.glob(f"{name}_*.png")):
+        if any(path.stem.startswith(f"{other}_") for other in longer):
+            continue
         kind = path.stem.removeprefix(f"{name}_")
-        bases = re.fullmatch(r"bases_seed(\d+)", kind)
+        bases = re.fullmatch(r"(?:(.+)_)?bases(_tuning)?_seed(\d+)", kind)
         if bases:
-            caption = f"The bases the AEC learned, seed {bases.group(1)}."
+            condition, tuning, seed = bases.groups()
+            where = f" under {condition}" if condition else ""
+            caption = (f"What the AEC's bases encode{where}, seed {seed} (histograms)."
+                       if tuning else f"The bases the AEC learned{where}, seed {seed}.")
         else:
             caption = FIGURE_CAPTIONS.get(kind, kind.replace("_", " "))
         found.append(pages.Figure(path.name, f"{name}: {caption}"))
