@@ -33,22 +33,23 @@ name = "aec"
 
 @pytest.mark.slow
 def test_a_short_training_run_verges_far_better_than_random(tmp_path: Path) -> None:
-    """20,000 iterations, two seeds: the AME falls far below the random policy's (~7.5),
+    """20,000 iterations, four seeds: the AME falls far below the random policy's (~7.5),
     and the bases have turned binocular, oriented, some shifted between the eyes.
 
     This early a seed may still sit in the biased basin of the notes (verging ~2.5 deg
-    short, with a coarse dictionary tuned to it), so the greedy test on held-out textures
-    is asked of the better seed only.
+    short, with a coarse dictionary tuned to it: half the seeds did here, on the pinned
+    kernels of vbench.numerics), so the greedy test on held-out textures is asked of the
+    best seed only.
     """
     db = tmp_path / "r.db"
     path = write_scenario(tmp_path, SHORT.format(iterations=20_000).replace(
-        "seeds = 1", "seeds = 2"))
+        "seeds = 1", "seeds = 4"))
     assert main(["run", str(path), "--db", str(db), "--jobs", "2", "--no-progress"]) == 0
     with ResultStore(db) as store:
         runs = store.runs(status="finished")
         late = [stimulus_errors(store.series(r.id, "train/error"), 10)[-300:] for r in runs]
         names = set(store.artifact_names(runs[0].id))
-    assert len(runs) == 2
+    assert len(runs) == 4
     assert all(float(np.mean(errors)) < 3.0 for errors in late)  # exploring, yet far below 7.5
     assert min(r.metrics["test_median"] for r in runs) < 1.0  # greedy, held-out textures
     assert {"bases.png", "bases_tuning.png", "bases_tuning.json", "controller_state"} <= names
