@@ -28,6 +28,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 
 from vbench.errors import ComponentError, VbenchError
 from vbench.geometry import Box, CameraModel
+from vbench.numerics import pinned_variables
 
 __all__ = [
     "COMMAND_PROBE",
@@ -70,6 +71,7 @@ __all__ = [
     "TextureSetContext",
     "TextureSetRegistrar",
     "VbenchError",
+    "pinned_variables",
     "scene_texture",
 ]
 
@@ -660,6 +662,9 @@ ProgressSink = Callable[[str, str, int, int], None]
 #: numpy or numba: one job, one thread (results must not depend on the executor).
 THREAD_VARIABLES: tuple[str, ...] = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
                                      "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
+#: ``pinned_variables()``: the environment that pins this machine's numeric kernels (see
+#: vbench.numerics); an executor whose workers do not inherit the driver's environment
+#: passes it to them, so a seed gives the same numbers on every node.
 
 JobT = TypeVar("JobT", bound=RunnableJob)
 

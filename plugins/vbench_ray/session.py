@@ -15,8 +15,7 @@ from dataclasses import dataclass
 from types import ModuleType
 from typing import Any
 
-from vbench.api import THREAD_VARIABLES, ComponentError
-from vbench.numerics import pinned_variables
+from vbench.api import THREAD_VARIABLES, ComponentError, pinned_variables
 from vbench_ray.params import HOST_PORT, RayParams
 
 PIP_HINT = "install the ray extra: pip install 'vbench[ray]'"
