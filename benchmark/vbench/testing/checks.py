@@ -160,15 +160,7 @@ def check_backend(target: str | ComponentSpec, *, params: Mapping[str, Any] | No
     checker = _Checker(_resolve("backend", target))
     model = _check_params(checker, params)
 
-    def build() -> Backend:
-        seed = _context_seed()
-        backend = checker.spec.build(model, BackendContext(np.random.default_rng(seed), seed))
-        if not isinstance(backend, Backend):
-            raise checker.fail("builds", f"the factory returned {type(backend).__name__}")
-        return backend
-
-    with checker.check("builds"):
-        first, second = build(), build()
+    first, second = _backend_pair(checker, model, "builds")
     try:
         _check_backend_pair(checker, first, second)
     finally:
@@ -225,15 +217,7 @@ def _check_backend_scene(checker: _Checker, raw: Mapping[str, Any]) -> None:
             else:
                 raise checker.fail(check, f"an object {what} was accepted")
 
-    def build() -> Backend:
-        seed = _context_seed()
-        backend = checker.spec.build(scened, BackendContext(np.random.default_rng(seed), seed))
-        if not isinstance(backend, Backend):
-            raise checker.fail("scene: builds", f"the factory returned {type(backend).__name__}")
-        return backend
-
-    with checker.check("scene: builds"):
-        first, second = build(), build()
+    first, second = _backend_pair(checker, scened, "scene: builds")
     try:
         _check_scene_pair(checker, first, second)
     finally:
@@ -286,6 +270,21 @@ def _check_scene_pair(checker: _Checker, first: Backend, second: Backend) -> Non
             if not np.array_equal(first.render(eye, box), second.render(eye, box)):
                 raise checker.fail(check, f"two builds render the {eye} eye's scene "
                                    "differently")
+
+
+def _backend_pair(checker: _Checker, model: Params, check: str) -> tuple[Backend, Backend]:
+    """Two backends built from ``model`` (each with a fresh context), under ``check``."""
+
+    def build() -> Backend:
+        seed = _context_seed()
+        backend = checker.spec.build(model, BackendContext(np.random.default_rng(seed), seed))
+        if not isinstance(backend, Backend):
+            raise checker.fail(check, f"the factory returned {type(backend).__name__}")
+        return backend
+
+    with checker.check(check):
+        pair = build(), build()
+    return pair
 
 
 def _check_backend_pair(checker: _Checker, first: Backend, second: Backend) -> None:
