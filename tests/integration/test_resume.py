@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -149,6 +150,12 @@ def test_a_crashing_job_fails_alone_and_is_retried_on_rerun(
     assert "2 already finished" in capsys.readouterr().err
     after = finished(db)
     assert len(after) == 3 and {k: after[k] for k in before} == before
+    capsys.readouterr()
+    assert main(["results", "--db", str(db), "--cost", "--format", "json"]) == 0
+    (cost,) = json.loads(capsys.readouterr().out)
+    assert (cost["scenario"], cost["runs"]) == ("resume", 3) and cost["total_s"] > 0
+    assert main(["results", "--db", str(db), "--cost", "--cpus", "3"]) == 0
+    assert "on 3 CPU(s): at least" in capsys.readouterr().out
 
 
 class Wild(Controller):

@@ -13,6 +13,7 @@ from rich.console import Console
 from rich.table import Table
 
 from vbench.commands.options import db_option
+from vbench.durations import Cost, costs, wall_clock_bound_s
 from vbench.errors import VbenchError
 from vbench.leaderboard import COLUMNS as METRIC_COLUMNS
 from vbench.results import ResultStore, RunRow
@@ -39,8 +40,13 @@ def row_dict(run: RunRow, metric_names: tuple[str, ...] = METRICS) -> dict[str, 
 @click.option("--show", "show", default=None, metavar="RUN",
               help="Print one run in full (configuration, metrics, versions, the traceback of "
                    "a failure): its id or job key (a prefix of 6 or more characters).")
+@click.option("--cost", "cost", is_flag=True,
+              help="Instead of the runs, what they cost: core-hours per scenario and "
+                   "controller, and the least wall clock on --cpus CPUs.")
+@click.option("--cpus", type=click.IntRange(min=1), default=2, show_default=True,
+              help="The CPUs --cost bounds the wall clock for.")
 def results(db: str, output: str, scenario: str | None, status: str | None,
-            show: str | None) -> int:
+            show: str | None, cost: bool, cpus: int) -> int:
     """Print one row per stored run (metrics such as ame_final and test_median)."""
     if not Path(db).exists():
         raise VbenchError(f"{db}: no results database (run a scenario first, or pass --db)")
@@ -53,21 +59,27 @@ def results(db: str, output: str, scenario: str | None, status: str | None,
             known = ", ".join(store.scenarios()) or "none"
             raise VbenchError(f"{db}: no scenario named {scenario!r} (scenarios there: "
                               f"{known})")
-    if output == "json":
+    if cost:
+        _print_costs(costs(runs), output, cpus)
+    elif output == "json":
         rows = [dict(row_dict(run), metrics=run.metrics, error=run.error,
                      git_revision=run.git_revision, versions=run.versions,
                      duration_s=run.duration_s, finished_at=run.finished_at) for run in runs]
         click.echo(json.dumps(rows, indent=2))
     elif output == "csv":
-        buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=[*COLUMNS, *METRICS, "error"])
-        writer.writeheader()
-        for run in runs:
-            writer.writerow(dict(row_dict(run), error=run.error or ""))
-        click.echo(buffer.getvalue(), nl=False)
+        _echo_csv([dict(row_dict(run), error=run.error or "") for run in runs],
+                  (*COLUMNS, *METRICS, "error"))
     else:
         _print_table(runs)
     return 0
+
+
+def _echo_csv(rows: list[dict[str, Any]], names: tuple[str, ...]) -> None:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=names)
+    writer.writeheader()
+    writer.writerows(rows)
+    click.echo(buffer.getvalue(), nl=False)
 
 
 def _print_table(runs: list[RunRow]) -> None:
@@ -87,6 +99,35 @@ def _print_table(runs: list[RunRow]) -> None:
     if errors:
         Console(stderr=True).print("the whole error of a run: vbench results --show ID",
                                    highlight=False)
+
+
+def _print_costs(items: list[Cost], output: str, cpus: int) -> None:
+    names = ("scenario", "controller", "runs", "median_s", "total_s", "longest_s")
+    rows = [{name: getattr(item, name) for name in names} for item in items]
+    if output == "json":
+        click.echo(json.dumps(rows, indent=2))
+        return
+    if output == "csv":
+        _echo_csv(rows, names)
+        return
+    table = Table(title="finished runs: what they cost (one CPU per run)")
+    for column in ("scenario", "controller", "runs", "median s", "longest s", "core-hours",
+                   "typical core-hours"):
+        table.add_column(column, justify="left" if column in ("scenario", "controller")
+                         else "right")
+    for item in items:
+        table.add_row(item.scenario, item.controller, str(item.runs), f"{item.median_s:.1f}",
+                      f"{item.longest_s:.1f}", f"{item.total_s / 3600:.2f}",
+                      f"{item.typical_s / 3600:.2f}")
+    total = sum(item.total_s for item in items)
+    typical = sum(item.typical_s for item in items)
+    table.add_row("all", "", str(sum(item.runs for item in items)), "", "",
+                  f"{total / 3600:.2f}", f"{typical / 3600:.2f}", end_section=True)
+    console = Console(width=240)
+    console.print(table)
+    console.print(f"on {cpus} CPU(s): at least {wall_clock_bound_s(items, cpus) / 3600:.2f} h "
+                  "of wall clock (typical core-hours: the median run times the runs, "
+                  "blind to a run slowed by a pause)", highlight=False)
 
 
 def _show(run: RunRow) -> None:
