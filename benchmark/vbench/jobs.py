@@ -80,9 +80,14 @@ class PerturbationChoice(Configured):
 
 @dataclass(frozen=True)
 class ControllerChoice(Configured):
-    """A controller and the label that tells it apart in the scenario."""
+    """A controller and the label that tells it apart in the scenario.
+
+    ``seeds`` (None: the scenario's) is how many runs it gets per condition; it is not
+    part of a job's identity, so changing it keeps the runs already stored.
+    """
 
     label: str = ""
+    seeds: int | None = None
 
     def canonical(self) -> dict[str, Any]:
         return {**super().canonical(), "label": self.label or self.name}

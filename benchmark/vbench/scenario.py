@@ -73,7 +73,7 @@ class Scenario:
                         seed=SeedChoice(self.seed, index))
                 for condition in self.conditions
                 for controller in condition.spec.controllers
-                for index in range(self.seeds)]
+                for index in range(controller.seeds or self.seeds)]
 
 
 def read_toml(path: Path) -> dict[str, Any]:
@@ -282,7 +282,8 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
     problems: list[str] = []
     warnings: list[str] = []
 
-    def configured(kind: Kind, location: str, config: ComponentConfig) -> Configured | None:
+    def configured(kind: Kind, location: str, config: ComponentConfig,
+                   runs: int = seeds) -> Configured | None:
         try:
             spec = registry.get(kind, config.name)
         except ComponentError as exc:
@@ -295,11 +296,11 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
                                                                       "params")))
             return None
         absent: dict[str, list[str]] = {}
-        for key, path in startfiles.missing(params, seeds):
+        for key, path in startfiles.missing(params, runs):
             if produced is None or not produced(Path(path)):
                 absent.setdefault(key, []).append(path)
         for key, paths in absent.items():
-            more = f" (and {len(paths) - 1} more of the {seeds} seeds)" if len(paths) > 1 else ""
+            more = f" (and {len(paths) - 1} more of the {runs} seeds)" if len(paths) > 1 else ""
             problems.append(f"{location}.params.{key}: no such file: {paths[0]}{more}")
         return Configured(config.name, params)
 
@@ -328,10 +329,11 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
         problems += schedules.timing_problems(insult, document.protocol.train, location)
     controllers = []
     for index, controller in enumerate(document.controllers):
-        found = configured("controller", f"controllers.{index}", controller)
+        found = configured("controller", f"controllers.{index}", controller,
+                           controller.seeds or seeds)
         if found is not None:
             controllers.append(ControllerChoice(found.name, found.params,
-                                                controller.display_label))
+                                                controller.display_label, controller.seeds))
     if problems or backend is None:
         raise _Problems(problems)
     return ConditionSpec(backend, TextureChoices(textures["train"], textures["test"]),

@@ -65,6 +65,10 @@ class ControllerConfig(ComponentConfig):
     """A controller to score; ``label`` tells two of the same plugin apart."""
 
     label: str | None = Field(None, pattern=NAME_PATTERN)
+    seeds: int | None = Field(None, ge=1, le=10_000,
+                              description="runs per condition of this controller (default: "
+                                          "the scenario's seeds), e.g. fewer for a baseline "
+                                          "that does not learn")
 
     @property
     def display_label(self) -> str:

@@ -465,3 +465,15 @@ def test_no_shipped_scenario_tests_on_part_of_its_set(registry: Registry,
 
     for path in scenario_files(sorted(SCENARIOS.glob("*.toml"))):
         assert load_scenario(path, registry).warnings == (), path
+
+
+def test_a_controller_may_run_fewer_seeds_under_the_same_keys(tmp_path: Path,
+                                                              registry: Registry) -> None:
+    both = BASE.replace("seeds = 2", "seeds = 3") + '\n[[controllers]]\nname = "zdf"\n'
+    fewer = both + "seeds = 1\n"
+    all_jobs = load(tmp_path, registry, both).jobs()
+    some = load(tmp_path, registry, fewer).jobs()
+    assert [(j.label, j.seed_index) for j in some] == [
+        ("random", 0), ("random", 1), ("random", 2), ("zdf", 0)]
+    assert {j.key for j in some} < {j.key for j in all_jobs}
+    assert "controllers.1.seeds" in error_of(tmp_path, registry, both + "seeds = 0\n")

@@ -24,7 +24,9 @@ def validate(files: tuple[str, ...], overrides: tuple[str, ...], db: str) -> int
     for item in plan(scenario_files(files), registry, overrides, Path(db).parent / "artifacts"):
         scenario = item.scenario
         jobs = scenario.jobs()
-        controllers = sorted({job.label for job in jobs})
+        runs = {job.label: job.controller.seeds for job in jobs}
+        controllers = [label if runs[label] is None else f"{label} ({runs[label]} seed(s))"
+                       for label in sorted(runs)]
         click.echo(f"{item.path}: ok: scenario '{scenario.name}', "
                    f"{len(scenario.conditions)} condition(s), {len(controllers)} controller(s), "
                    f"{scenario.seeds} seed(s) -> {len(jobs)} job(s)"
