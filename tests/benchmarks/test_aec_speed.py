@@ -2,7 +2,9 @@
 
 Run with ``pytest tests/benchmarks --benchmark-enable``. The loop benchmark is one full
 training iteration: planar rendering of both 128 px windows, pre-processing, both
-sparse coders (pursuit, basis and Gram updates) and the actor-critic.
+sparse coders (pursuit, basis and Gram updates) and the actor-critic. The same loop
+per backend shows what a simulator adds to a training run (issue goal: an AEC run on
+mujoco within 2x of one on planar).
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ import numpy as np
 import pytest
 from threadpoolctl import threadpool_limits
 
-from vbench.api import ControllerContext
+from vbench.api import Backend, BackendContext, ControllerContext
+from vbench.plugins import Registry
 from vbench.testing import Viewer
 from vbench_aec import AEC, AECParams
 from vbench_planar import PlanarBackend
@@ -25,12 +28,10 @@ def one_thread():  # type: ignore[no-untyped-def]
         yield
 
 
-@pytest.fixture
-def trained(natural):  # type: ignore[no-untyped-def]
-    """An AEC after 2,000 training iterations, its backend and eyes, and a step function."""
+def training_loop(backend: Backend, natural, warmup: int):  # type: ignore[no-untyped-def]
+    """An AEC after ``warmup`` training iterations on ``backend``, its eyes, and a step."""
     sequence = np.random.SeedSequence(0)
     aec = AEC(AECParams(), ControllerContext(np.random.default_rng(sequence), sequence))
-    backend = PlanarBackend()
     eyes = Viewer(backend, aec.observation_size)
     rng = np.random.default_rng(1)
     counter = itertools.count()
@@ -44,15 +45,37 @@ def trained(natural):  # type: ignore[no-untyped-def]
         change = aec.act(eyes.observe(), i % 10 == 0)
         backend.set_vergence(backend.vergence_deg + change)
 
-    for _ in range(2000):
+    for _ in range(warmup):
         step()
     return aec, eyes, step
+
+
+@pytest.fixture
+def trained(natural):  # type: ignore[no-untyped-def]
+    """An AEC after 2,000 training iterations on planar, its eyes, and a step function."""
+    return training_loop(PlanarBackend(), natural, 2000)
+
+
+@pytest.fixture(params=["planar", "mujoco", "pybullet"])
+def any_backend(request: pytest.FixtureRequest, registry: Registry):  # type: ignore[no-untyped-def]
+    spec = registry.get("backend", request.param)
+    seed = np.random.SeedSequence(0)
+    built: Backend = spec.factory(spec.validate({}),
+                                  BackendContext(np.random.default_rng(seed), seed))
+    yield built
+    built.close()
 
 
 @pytest.mark.benchmark(group="aec-loop")
 def test_training_iteration(benchmark, trained) -> None:  # type: ignore[no-untyped-def]
     _, _, step = trained
     benchmark.pedantic(step, rounds=3000, warmup_rounds=100)
+
+
+@pytest.mark.benchmark(group="aec-loop-backends")
+def test_training_iteration_per_backend(benchmark, any_backend, natural) -> None:  # type: ignore[no-untyped-def]
+    _, _, step = training_loop(any_backend, natural, 500)
+    benchmark.pedantic(step, rounds=1000, warmup_rounds=50)
 
 
 @pytest.mark.benchmark(group="aec-stages")

@@ -21,6 +21,7 @@ from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
 from selenium.webdriver.remote.webdriver import WebDriver
+from selenium.webdriver.support.ui import WebDriverWait
 from support import REPO, write_scenario
 
 CHROMIUM = "/usr/bin/chromium"
@@ -92,8 +93,19 @@ def _open(browser: WebDriver, page: Path) -> None:
     browser.get_log("browser")  # what an earlier page logged is not this page's
 
 
+def _load_every_image(browser: WebDriver) -> None:
+    """Fetch the lazy images too, and wait until every image has loaded or failed: the
+    page's load event does not wait for lazy images, so one near the fold may still be
+    in flight when it fires."""
+    browser.execute_script(
+        "document.querySelectorAll('img[loading=lazy]').forEach(i => { i.loading = 'eager'; });")
+    WebDriverWait(browser, 30).until(lambda driver: driver.execute_script(
+        "return Array.from(document.images).every(i => i.complete);"))
+
+
 def _problems(browser: WebDriver, page: Path) -> list[str]:
     """Console errors, broken images and unresolved links of the page just opened."""
+    _load_every_image(browser)
     found = [f"console: {entry['message']}" for entry in browser.get_log("browser")
              if entry["level"] in ("SEVERE", "ERROR")]
     broken = browser.execute_script(
