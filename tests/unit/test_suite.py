@@ -68,13 +68,14 @@ def test_a_start_file_an_earlier_scenario_stores_may_be_missing_yet(
         plan([first, second], registry, (), Path("elsewhere/artifacts"))  # not stored there
 
 
-#: Published scenarios the paper suite cannot run by itself: ppo scores a model that
+#: Published scenarios the suites cannot run by themselves: ppo scores a model that
 #: examples/ppo_vergence.py trains first (through Gymnasium, outside vbench's runner).
 OUTSIDE_THE_SUITE = {"ppo"}
 
 
-def test_the_paper_suite_names_every_published_scenario(registry: Registry) -> None:
-    names = {path.stem for path in scenario_files([SCENARIOS / "paper.toml"])}
+def test_the_two_suites_name_every_published_scenario(registry: Registry) -> None:
+    names = {path.stem for path in scenario_files([SCENARIOS / "paper.toml",
+                                                   SCENARIOS / "beyond.toml"])}
     published = {path.stem for path in (SCENARIOS.parent / "leaderboard").glob("*.csv")
                  if not path.stem.endswith("_landscape")}
     assert published - OUTSIDE_THE_SUITE <= names
