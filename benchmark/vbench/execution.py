@@ -41,7 +41,7 @@ from vbench.numerics import numerics_label
 from vbench.observation import Eyes, ScheduledPerturbation
 from vbench.plugins import ComponentSpec, Registry, default_registry
 from vbench.protocol import PhaseRecord, ProgressCallback, make_schedule, run_phase
-from vbench.recovery import recovery_metrics, schedule_events
+from vbench.recovery import Schedule, recovery_metrics, schedule_events
 from vbench.schedules import ramped
 from vbench.schema import TrainConfig
 from vbench.textures import load_texture_set
@@ -205,7 +205,10 @@ def _train_metrics(record: PhaseRecord, config: TrainConfig) -> dict[str, float]
 def _recovery_metrics(job: JobSpec, record: PhaseRecord) -> dict[str, float]:
     """How the controller recovered from insults that strike or go mid-training."""
     config = job.protocol.train
-    events = schedule_events((item.onset, item.offset) for item in job.perturbations)
+    events = schedule_events(
+        Schedule(item.onset, item.offset,
+                 None if item.ramp is None else item.ramp.iterations)
+        for item in job.perturbations)
     if not events.any:
         return {}
     return recovery_metrics(record.errors, config.stimulus_period, config.ame_window, events)

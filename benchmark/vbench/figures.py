@@ -110,10 +110,11 @@ def recovery_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, titl
                     ) -> bool:
     """The AME (eq. 8, a centred window) around the insults' onset and offset: a row of
     panels per condition, one per event, a line per controller (mean over seeds, shaded
-    between the lowest and the highest seed), x in training iterations from the event.
+    between the lowest and the highest seed), x in training iterations from the event; a
+    drift's end is dotted.
     Returns False, drawing nothing, if no trained run has an onset after 0 or an offset.
     """
-    Line = tuple[str, np.ndarray, np.ndarray, int]
+    Line = tuple[str, np.ndarray, np.ndarray, int, int | None]
     panels: dict[tuple[str, str], list[Line]] = {}
     for _, condition, controller, group in group_runs(run for run in runs if run.trained):
         events = stored_events(group[0].config["perturbations"])
@@ -132,7 +133,9 @@ def recovery_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, titl
             stack = np.stack([piece[1][:length] for piece in pieces])
             iterations = (pieces[0][0] + np.arange(length)) * period
             panels.setdefault((condition, kind), []).append(
-                (f"{controller} (n={len(pieces)})", iterations, stack, getattr(events, kind)))
+                (f"{controller} (n={len(pieces)})", iterations, stack, getattr(events, kind),
+                 None if events.settled is None or events.onset is None
+                 else events.settled - events.onset))
     if not panels:
         return False
     conditions = list(dict.fromkeys(condition for condition, _ in panels))
@@ -146,12 +149,16 @@ def recovery_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, titl
             if not lines:
                 axes.set_visible(False)
                 continue
-            for label, iterations, stack, _ in lines:
+            for label, iterations, stack, _, _ in lines:
                 (line,) = axes.plot(iterations, stack.mean(axis=0), label=label, lw=1.2)
                 axes.fill_between(iterations, stack.min(axis=0), stack.max(axis=0),
                                   color=line.get_color(), alpha=0.15, lw=0)
             at = ", ".join(str(event) for event in sorted({line[3] for line in lines}))
             axes.axvline(0.0, color="grey", lw=0.8, ls="--")
+            if kind == "onset":
+                for settled in sorted({line[4] for line in lines if line[4] is not None}):
+                    axes.axvline(settled, color="grey", lw=0.8, ls=":")
+                    at += f"; drift ends at {settled:+d}"
             axes.set_yscale("log")
             axes.set_xlabel(f"training iterations from the {kind} (at {at})", fontsize=8)
             axes.set_ylabel("AME (deg)", fontsize=8)

@@ -1,17 +1,19 @@
-"""Recovery after an insult strikes (its onset) or is removed (its offset) mid-training.
+"""Recovery after an insult strikes (its onset), drifts, or is removed (its offset)
+mid-training.
 
 From the per-stimulus errors of training (the AME's, eq. 8: the absolute error at the
 last iteration of each stimulus), for the first onset after iteration 0 and the first
 offset:
 
 - ``pre_onset``: the mean error over the ``PRE_STIMULI`` stimuli before the onset (fewer
-  if it comes earlier);
+  if it comes earlier); a ramp's onset is where its value starts to change;
 - ``peak_after_onset``: the highest windowed error after it: the mean over a window of
   ``ame_window`` iterations (50 stimuli) of the stimuli after the onset, every window
   lying wholly after it and before the offset (or the end of training);
-- ``recovery_stimuli``: the stimuli from the onset to the first such window whose mean
-  is back within ``RECOVERY_FACTOR`` x ``pre_onset`` (0: it never left; NaN: it never
-  came back), and ``recovered`` (1 or 0);
+- ``recovery_stimuli``: the stimuli from the moment the insult stops changing (its onset
+  for a step, the end of its ramp for a drift) to the first such window whose mean is
+  back within ``RECOVERY_FACTOR`` x ``pre_onset`` (0: it was within already; NaN: it
+  never came back), and ``recovered`` (1 or 0);
 - the same after the offset, against the level under the insult: ``pre_offset`` (the
   stimuli before the offset, none before the onset), ``peak_after_offset``,
   ``recovery_after_offset`` and ``recovered_after_offset``.
@@ -40,28 +42,59 @@ OFFSET_NAMES = ("pre_offset", "peak_after_offset", "recovery_after_offset",
 
 @dataclass(frozen=True)
 class Events:
-    """The training iterations at which insults strike (after 0) and are removed."""
+    """The training iterations at which insults strike (after 0) and are removed.
+
+    ``settled`` is where the insult of the onset stops changing: the onset itself for a
+    step (None means that), the end of its ramp for a drift.
+    """
 
     onset: int | None = None
     offset: int | None = None
+    settled: int | None = None
 
     @property
     def any(self) -> bool:
         return self.onset is not None or self.offset is not None
 
 
-def schedule_events(schedules: Iterable[tuple[int, int | None]]) -> Events:
-    """The first onset after iteration 0 and the first offset among (onset, offset) pairs."""
-    pairs = list(schedules)
-    onsets = [onset for onset, _ in pairs if onset > 0]
-    offsets = [offset for _, offset in pairs if offset is not None]
-    return Events(min(onsets, default=None), min(offsets, default=None))
+@dataclass(frozen=True)
+class Schedule:
+    """One perturbation's timing: its onset, offset and ramp span (iterations)."""
+
+    onset: int = 0
+    offset: int | None = None
+    ramp: tuple[int, int] | None = None
+
+    @property
+    def change_starts(self) -> int:
+        """The first iteration at which it changes the images or starts to drift."""
+        return self.onset if self.ramp is None else max(self.onset, self.ramp[0])
+
+    @property
+    def change_ends(self) -> int:
+        """The iteration from which it keeps its final value."""
+        return self.onset if self.ramp is None else max(self.onset, self.ramp[1])
+
+
+def schedule_events(schedules: Iterable[Schedule]) -> Events:
+    """The first onset after iteration 0 (where it settles) and the first offset."""
+    items = list(schedules)
+    starting = [item for item in items if item.change_starts > 0]
+    offsets = [item.offset for item in items if item.offset is not None]
+    if not starting:
+        return Events(None, min(offsets, default=None))
+    onset = min(item.change_starts for item in starting)
+    settled = max(item.change_ends for item in starting if item.change_starts == onset)
+    return Events(onset, min(offsets, default=None), None if settled == onset else settled)
 
 
 def stored_events(perturbations: Iterable[Mapping[str, Any]]) -> Events:
     """The events of a job's stored perturbations (its canonical form)."""
-    return schedule_events((entry.get("onset", 0), entry.get("offset"))
-                           for entry in perturbations)
+    return schedule_events(
+        Schedule(entry.get("onset", 0), entry.get("offset"),
+                 None if (ramp := entry.get("ramp")) is None else
+                 (int(ramp["iterations"][0]), int(ramp["iterations"][1])))
+        for entry in perturbations)
 
 
 def first_stimulus_at(iteration: int, period: int) -> int:
@@ -79,14 +112,17 @@ def window_means(values: np.ndarray, window: int) -> np.ndarray:
     return means
 
 
-def _after(per_stimulus: np.ndarray, start: int, stop: int, level: float, window: int
-           ) -> tuple[float, float, float]:
-    """(peak, recovery in stimuli, recovered) of the stimuli [start, stop) after an event."""
+def _after(per_stimulus: np.ndarray, start: int, stop: int, level: float, window: int,
+           settled: int | None = None) -> tuple[float, float, float]:
+    """(peak, recovery in stimuli, recovered) of the stimuli [start, stop) after an event;
+    recovery counts from ``settled`` (default: ``start``)."""
     segment = per_stimulus[start:stop]
     if segment.size == 0 or not np.isfinite(level):
         return float("nan"), float("nan"), 0.0
-    means = window_means(segment, min(window, segment.size))
-    back = np.flatnonzero(means <= RECOVERY_FACTOR * level)
+    width = min(window, segment.size)
+    means = window_means(segment, width)
+    begin = 0 if settled is None else settled - start
+    back = np.flatnonzero(means[begin:] <= RECOVERY_FACTOR * level)
     recovery = float(back[0]) if back.size else float("nan")
     return float(means.max()), recovery, float(back.size > 0)
 
@@ -104,12 +140,13 @@ def recovery_metrics(errors: np.ndarray, period: int, window_iterations: int,
     window = max(1, window_iterations // period)
     onset = None if events.onset is None else first_stimulus_at(events.onset, period)
     offset = None if events.offset is None else first_stimulus_at(events.offset, period)
+    settled = None if events.settled is None else first_stimulus_at(events.settled, period)
     out: dict[str, float] = {}
     if onset is not None:
         level = _level(per_stimulus, 0, onset)
         stop = count if offset is None or offset <= onset else offset
         out.update(zip(ONSET_NAMES, (level, *_after(per_stimulus, onset, stop, level,
-                                                   window)), strict=True))
+                                                   window, settled)), strict=True))
     if offset is not None:
         floor = onset if onset is not None and onset < offset else 0
         level = _level(per_stimulus, floor, offset)

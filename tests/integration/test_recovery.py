@@ -133,6 +133,14 @@ def test_a_drifting_camera_is_bit_identical_twice_and_acts(tmp_path: Path) -> No
     assert first[0] == second[0] and first[1].tobytes() == second[1].tobytes()
     per_stimulus = stimulus_errors(first[1], 10)
     assert per_stimulus[150:].mean() > 5 * per_stimulus[:50].mean()  # roll 10 at the end
+    # a drift has recovery metrics: the level before its ramp, counted from the ramp's end
+    metrics = first[0]
+    assert metrics["pre_onset"] == pytest.approx(per_stimulus[:50].mean())
+    assert metrics["peak_after_onset"] > 5 * metrics["pre_onset"]
+    assert math.isnan(metrics["recovery_stimuli"]) and metrics["recovered"] == 0.0
+    out = tmp_path / "board"
+    assert main(["leaderboard", "--db", str(tmp_path / "a.db"), "--out", str(out)]) == 0
+    assert (out / "drift-short_recovery.png").stat().st_size > 0
 
 
 def test_the_shipped_schedules_are_the_documented_ones() -> None:
@@ -144,3 +152,5 @@ def test_the_shipped_schedules_are_the_documented_ones() -> None:
     drift = tomllib.loads((SCENARIOS / "drift.toml").read_text())
     ramps = [p["ramp"] for c in drift["conditions"] for p in c["perturbations"]]
     assert [ramp["values"] for ramp in ramps] == [[0.0, 4.0], [0.0, 10.0]]
+    assert {tuple(ramp["iterations"]) for ramp in ramps} == {(50_000, 150_000)}
+    assert drift["protocol"]["train"]["iterations"] == 200_000

@@ -9,6 +9,7 @@ import pytest
 
 from vbench.recovery import (
     Events,
+    Schedule,
     recovery_metrics,
     schedule_events,
     stored_events,
@@ -78,9 +79,32 @@ def test_a_stimulus_belongs_after_an_onset_within_it() -> None:
 
 def test_no_events_no_metrics_and_the_events_of_a_schedule() -> None:
     assert recovery_metrics(series((100, 1.0)), PERIOD, WINDOW, Events()) == {}
-    assert schedule_events([(0, None), (300, None), (200, 900)]) == Events(200, 900)
-    assert schedule_events([(0, None)]) == Events() and not Events().any
+    assert schedule_events([Schedule(0), Schedule(300), Schedule(200, 900)]) == Events(200, 900)
+    assert schedule_events([Schedule(0)]) == Events() and not Events().any
     assert stored_events([{"onset": 0, "offset": 50}, {"onset": 10}]) == Events(10, 50)
+
+
+def test_a_ramp_strikes_where_it_starts_and_settles_where_it_ends() -> None:
+    ramp = {"param": "angle", "values": [0.0, 4.0], "iterations": [500, 1500]}
+    assert stored_events([{"onset": 0, "ramp": ramp}]) == Events(500, None, 1500)
+    assert stored_events([{"onset": 800, "ramp": ramp}]) == Events(800, None, 1500)
+    assert stored_events([{"onset": 2000, "ramp": ramp}]) == Events(2000)  # a step by then
+    assert schedule_events([Schedule(0, None, (0, 900))]) == Events()  # drifts from the start
+
+
+def test_a_drift_recovers_from_the_end_of_its_ramp() -> None:
+    # clean, a drift that raises the error to 5 and holds it, then learned away
+    errors = series((1000, 1.0), (500, 5.0), (200, 5.0), (300, 1.0))
+    metrics = recovery_metrics(errors, PERIOD, WINDOW, Events(10_000, None, 15_000))
+    assert metrics["pre_onset"] == pytest.approx(1.0)
+    assert metrics["peak_after_onset"] == pytest.approx(5.0)
+    # counted from stimulus 1500 (the ramp's end), not 1000: as the step's 294 - 500 + 200
+    assert metrics["recovery_stimuli"] == 194 and metrics["recovered"] == 1.0
+    kept_up = recovery_metrics(series((1000, 1.0), (1000, 1.2)), PERIOD, WINDOW,
+                               Events(10_000, None, 15_000))
+    assert kept_up["recovery_stimuli"] == 0  # within 1.5x when the drift ends
+    step = recovery_metrics(errors, PERIOD, WINDOW, Events(10_000))
+    assert step["recovery_stimuli"] == 694
 
 
 def test_window_means() -> None:
