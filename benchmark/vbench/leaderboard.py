@@ -123,7 +123,8 @@ def _caption(columns: Sequence[str]) -> str:
         notes.append("`pre_*`: the training error over the 1,000 stimuli before an insult's "
                      "onset (offset), `peak_after_*`: the highest mean over 50 stimuli after "
                      "it, `recovery_*`: stimuli until such a mean is back within 1.5x the "
-                     "level before (in stimuli; a seed that never recovered is left out), "
+                     "level before, counted from where the insult stops changing (a step's "
+                     "onset, a ramp's end; a seed that never recovered is left out), "
                      "`recovered*`: the share of seeds that did;")
     return " ".join(notes).removesuffix(";") + ("." if len(notes) > 1 else "")
 
