@@ -26,35 +26,61 @@ def _groups(runs: Sequence[RunRow]) -> dict[str, list[RunRow]]:
             for _, condition, controller, members in group_runs(runs)}
 
 
+#: More lines than this on one AME plot, and it gets a panel per condition instead.
+MAX_LINES = 8
+
+
 def ame_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, title: str) -> bool:
     """AME against training iterations: mean over seeds, shaded one standard deviation.
 
-    Returns False, drawing nothing, if no run trained.
+    One panel, or, past ``MAX_LINES`` lines of several conditions, a panel per condition
+    (a controller keeps its colour across them). Returns False, drawing nothing, if no
+    run trained.
     """
     trained = [run for run in runs if run.trained]
     if not trained:
         return False
-    figure, axes = plt.subplots(figsize=(8, 4.5))
-    for label, group in _groups(trained).items():
-        train = group[0].protocol.train  # one configuration per group
-        period = train.stimulus_period
-        curves = [training_curve(store.series(run.id, "train/error"), period,
-                                 train.ame_window) for run in group]
-        length = min(len(c) for c in curves)
-        stack = np.stack([c[:length] for c in curves])
-        iterations = (np.arange(length) + 1) * period
-        mean, spread = stack.mean(axis=0), stack.std(axis=0)
-        (line,) = axes.plot(iterations, mean, label=f"{label} (n={len(group)})", lw=1.2)
-        axes.fill_between(iterations, mean - spread, mean + spread, color=line.get_color(),
-                          alpha=0.15, lw=0)
-    axes.set_yscale("log")
-    axes.set_xlabel("training iteration")
-    axes.set_ylabel("AME (deg)")
-    axes.set_title(title)
-    axes.grid(True, which="both", alpha=0.3)
-    axes.legend(fontsize=7)
+    groups = group_runs(trained)
+    conditions = list(dict.fromkeys(condition for _, condition, _, _ in groups))
+    split = len(groups) > MAX_LINES and len(conditions) > 1
+    panels = conditions if split else [None]
+    columns = 2 if split else 1
+    rows = -(-len(panels) // columns)
+    figure, grid = plt.subplots(rows, columns, squeeze=False, sharex=True, sharey=True,
+                                figsize=(8, 4.5) if not split else (12, 3.2 * rows))
+    controllers = list(dict.fromkeys(controller for _, _, controller, _ in groups))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for index, panel in enumerate(panels):
+        axes = grid[index // columns][index % columns]
+        for _, condition, controller, group in groups:
+            if panel is not None and condition != panel:
+                continue
+            train = group[0].protocol.train  # one configuration per group
+            period = train.stimulus_period
+            curves = [training_curve(store.series(run.id, "train/error"), period,
+                                     train.ame_window) for run in group]
+            length = min(len(c) for c in curves)
+            stack = np.stack([c[:length] for c in curves])
+            iterations = (np.arange(length) + 1) * period
+            mean, spread = stack.mean(axis=0), stack.std(axis=0)
+            label = controller if split else f"{condition} / {controller}"
+            colour = colours[controllers.index(controller) % len(colours)] if split else None
+            (line,) = axes.plot(iterations, mean, label=f"{label} (n={len(group)})", lw=1.0,
+                                color=colour)
+            axes.fill_between(iterations, mean - spread, mean + spread,
+                              color=line.get_color(), alpha=0.15, lw=0)
+        axes.set_yscale("log")
+        axes.set_xlabel("training iteration", fontsize=8 if split else None)
+        axes.set_ylabel("AME (deg)", fontsize=8 if split else None)
+        axes.set_title(title if panel is None else panel, fontsize=None if panel is None else 9)
+        axes.grid(True, which="both", alpha=0.3)
+        axes.legend(fontsize=6 if split else 7)
+    for index in range(len(panels), rows * columns):
+        grid[index // columns][index % columns].set_visible(False)
+    if split:
+        figure.suptitle(title)
     figure.tight_layout()
-    figure.savefig(path, dpi=120)
+    figure.savefig(path, dpi=120 if not split else 110)
     plt.close(figure)
     return True
 

@@ -8,10 +8,12 @@ import math
 import tomllib
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from support import SCENARIOS, write_scenario
 
+from vbench import figures
 from vbench.cli import main
 from vbench.metrics import stimulus_errors
 from vbench.results import ResultStore
@@ -154,3 +156,15 @@ def test_the_shipped_schedules_are_the_documented_ones() -> None:
     assert [ramp["values"] for ramp in ramps] == [[0.0, 4.0], [0.0, 10.0]]
     assert {tuple(ramp["iterations"]) for ramp in ramps} == {(50_000, 150_000)}
     assert drift["protocol"]["train"]["iterations"] == 200_000
+
+
+def test_a_crowded_ame_figure_gets_a_panel_per_condition(
+        recovery_db: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    with ResultStore(recovery_db) as store:
+        runs = store.runs(status="finished")
+        assert figures.ame_curves(store, runs, tmp_path / "one.png", "four lines")
+        monkeypatch.setattr(figures, "MAX_LINES", 3)
+        assert figures.ame_curves(store, runs, tmp_path / "split.png", "two panels")
+    one, split = (plt.imread(tmp_path / name) for name in ("one.png", "split.png"))
+    assert one.shape[:2] == (540, 960)  # 8 x 4.5 in at 120 dpi: one panel
+    assert split.shape[:2] == (352, 1320)  # 2 conditions side by side, one row
