@@ -14,10 +14,12 @@ from vbench.plugins import Registry
 from vbench.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[2]
-TIMESTEPS = 100_000
-#: Measured (seed 0): 100k steps reach a test median of 2.83 deg (400k: 1.28); the random
-#: policy 6.75. (Diverging to 0 deg, blind, scores 3.21: the depths span 0.5-2 m.)
-THRESHOLD_DEG = 4.0
+TIMESTEPS = 200_000
+#: Measured (seed 0), test medians: 100k steps 2.83 deg on one machine and 3.40 on another
+#: (too few to be sure of beating the blind policy: diverging to 0 deg scores 3.21, the
+#: depths spanning 0.5-2 m); 200k steps 2.17; 400k 1.28; the random policy 6.76. The bar
+#: is below the blind policy's, so the policy must use what it sees.
+THRESHOLD_DEG = 3.0
 
 
 def example() -> ModuleType:
