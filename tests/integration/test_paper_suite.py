@@ -12,6 +12,8 @@ from pathlib import Path
 import pytest
 from support import REPO, SCENARIOS
 
+from vbench.suite import scenario_files
+
 SHORT = ("--set", "scenario.seeds=1", "--set", "protocol.train.iterations=500",
          "--set", "protocol.test.iterations=100")
 
@@ -29,8 +31,10 @@ def test_the_shortened_paper_runs_from_one_command(tmp_path: Path) -> None:
                             "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
                            timeout=600)
     assert board.returncode == 0, board.stderr
+    beyond = {path.stem for path in scenario_files([SCENARIOS / "beyond.toml"])}
     published = {p.name for p in (REPO / "leaderboard").glob("*.csv")
-                 if not p.stem.endswith("_landscape") and p.stem != "ppo"}  # a model first
+                 if not p.stem.endswith("_landscape") and p.stem != "ppo"  # a model first
+                 and p.stem not in beyond}  # fixed schedules: their own suite
     assert published <= {p.name for p in (tmp_path / "board").glob("*.csv")}
     rerun = subprocess.run([sys.executable, "-m", "vbench", "run", str(SCENARIOS / "paper.toml"),
                             *SHORT, "--jobs", "2"], cwd=tmp_path, capture_output=True,
