@@ -37,7 +37,7 @@ from vbench.api import (
 )
 from vbench.jobs import JobResult, JobSpec
 from vbench.metrics import LEARNED_PREFIX, evaluation_metrics, training_metrics
-from vbench.numerics import numerics_label
+from vbench.numerics import cpu_label, numerics_label
 from vbench.observation import Eyes, ScheduledPerturbation
 from vbench.plugins import ComponentSpec, Registry, default_registry
 from vbench.protocol import PhaseRecord, ProgressCallback, make_schedule, run_phase
@@ -257,7 +257,8 @@ RECORDED_DISTRIBUTIONS = ("numpy", "numba", "pydantic", "pillow", "mvtb-data")
 
 def versions(registry: Registry) -> dict[str, str]:
     """Python, key libraries and every loaded plugin, with their versions."""
-    found = {"python": platform.python_version(), "numerics": numerics_label()}
+    found = {"python": platform.python_version(), "numerics": numerics_label(),
+             "cpu": cpu_label()}
     for name in RECORDED_DISTRIBUTIONS:
         try:
             found[name] = metadata.version(name)

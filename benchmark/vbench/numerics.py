@@ -5,7 +5,21 @@ there), and a learning controller turns a last-bit difference into a different r
 control published from one machine retrained to other numbers on an AMD EPYC, and forcing
 OpenBLAS's Sandybridge kernels on that EPYC changed a 5,000-iteration run of the AEC.
 Every x86-64 CPU with AVX2 and FMA runs the Haswell kernels, so vbench pins them there:
-OpenBLAS's Haswell kernels, Numba compiling for Haswell, NumPy without its AVX-512 loops.
+OpenBLAS's Haswell kernels, Numba compiling for Haswell's instruction set and nothing more,
+NumPy without its AVX-512 loops.
+
+Numba needs two variables: with ``NUMBA_CPU_NAME`` alone it still adds every feature of the
+host (AVX-512 on an AVX-512 machine) to the Haswell model, and its ``fastmath`` loops then
+vectorise for AVX-512 there and for AVX2 elsewhere: on a 2-core AMD EPYC a 4,000-iteration
+AEC run ended at AME 3.225 deg with them and 3.165 deg without. An empty
+``NUMBA_CPU_FEATURES`` leaves the model's own features. Runs recorded as ``pinned:
+haswell`` (before December 19, 2026) had this hole and NumPy's below; ``pinned: haswell
+v2`` runs have neither.
+
+NumPy names its AVX-512 targets by version: from 2.4 they are the groups ``X86_V4``,
+``AVX512_ICL`` and ``AVX512_SPR`` (it ignores, with a warning, a name it does not dispatch
+on, so 2.4 kept its AVX-512 loops under the older names ``AVX512F``, ``AVX512_SKX``...).
+The version is read from the installed metadata, without importing NumPy.
 
 The variables must be set before NumPy, OpenBLAS or Numba load: ``import vbench`` sets
 them (a value the user set wins), the local pool's workers inherit them, and the Ray
@@ -17,33 +31,67 @@ from __future__ import annotations
 
 import os
 import platform
+from importlib import metadata
 from pathlib import Path
 
-#: The pinned kernels of an x86-64 CPU with AVX2 and FMA.
+#: The pinned kernels of an x86-64 CPU with AVX2 and FMA (NumPy's: see numpy_avx512_targets).
 HASWELL = {
     "OPENBLAS_CORETYPE": "Haswell",
     "NUMBA_CPU_NAME": "haswell",
-    "NPY_DISABLE_CPU_FEATURES": "AVX512F AVX512CD AVX512_SKX AVX512_CLX AVX512_CNL "
-                                "AVX512_ICL AVX512_SPR",
+    "NUMBA_CPU_FEATURES": "",  # the model's features only, not the host's (AVX-512)
 }
 
+#: NumPy's AVX-512 dispatch targets, from 2.4 on and before it.
+NUMPY_AVX512_TARGETS = "X86_V4 AVX512_ICL AVX512_SPR"
+NUMPY_AVX512_TARGETS_BEFORE_2_4 = ("AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX "
+                                   "AVX512_CLX AVX512_CNL AVX512_ICL AVX512_SPR")
 
-def _has_haswell_level(cpuinfo: Path = Path("/proc/cpuinfo")) -> bool:
-    """Whether this CPU has AVX2 and FMA (read without loading NumPy)."""
-    if platform.machine().lower() not in ("x86_64", "amd64"):
-        return False
+
+def numpy_avx512_targets() -> str:
+    """The AVX-512 targets of the installed NumPy, to disable (its metadata, not an import)."""
+    try:
+        major, minor = (int(part) for part in metadata.version("numpy").split(".")[:2])
+    except (metadata.PackageNotFoundError, ValueError):
+        return NUMPY_AVX512_TARGETS
+    return NUMPY_AVX512_TARGETS if (major, minor) >= (2, 4) else NUMPY_AVX512_TARGETS_BEFORE_2_4
+
+
+#: The label of runs made under the pins above.
+PINNED_LABEL = "pinned: haswell v2"
+
+CPUINFO = Path("/proc/cpuinfo")
+
+
+def _cpuinfo_field(name: str, cpuinfo: Path) -> str:
+    """The first value of a field of /proc/cpuinfo ('' when unreadable or absent)."""
     try:
         text = cpuinfo.read_text(encoding="utf-8", errors="replace")
     except OSError:
+        return ""
+    return next((line.split(":", 1)[1].strip() for line in text.splitlines()
+                 if line.split(":", 1)[0].strip() == name and ":" in line), "")
+
+
+def _has_haswell_level(cpuinfo: Path = CPUINFO) -> bool:
+    """Whether this CPU has AVX2 and FMA (read without loading NumPy)."""
+    if platform.machine().lower() not in ("x86_64", "amd64"):
         return False
-    flags = next((line.split(":", 1)[1].split() for line in text.splitlines()
-                  if line.startswith("flags")), [])
+    flags = _cpuinfo_field("flags", cpuinfo).split()
     return "avx2" in flags and "fma" in flags
+
+
+def cpu_label(cpuinfo: Path = CPUINFO) -> str:
+    """The CPU a run ran on, for its provenance: model name, and whether it has AVX-512."""
+    model = _cpuinfo_field("model name", cpuinfo) or platform.processor() or platform.machine()
+    flags = _cpuinfo_field("flags", cpuinfo).split()
+    return f"{model} (AVX-512)" if "avx512f" in flags else model
 
 
 def pinned_variables() -> dict[str, str]:
     """The environment that pins this machine's kernels (none where it cannot)."""
-    return dict(HASWELL) if _has_haswell_level() else {}
+    if not _has_haswell_level():
+        return {}
+    return {**HASWELL, "NPY_DISABLE_CPU_FEATURES": numpy_avx512_targets()}
 
 
 def pin_numerics() -> None:
@@ -56,5 +104,5 @@ def numerics_label() -> str:
     """What a run's kernels were pinned to, for its provenance."""
     pinned = pinned_variables()
     if pinned and all(os.environ.get(name) == value for name, value in pinned.items()):
-        return "pinned: haswell"
+        return PINNED_LABEL
     return "native"

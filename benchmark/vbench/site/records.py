@@ -131,7 +131,7 @@ def _provenance(runs: Iterable[RunRow]) -> tuple[Provenance, ...]:
     groups: dict[tuple[str, str, str], list[str]] = {}
     for run in runs:
         versions = ", ".join(f"{name} {version}" for name, version in sorted(run.versions.items())
-                             if name in ("python", "numpy", "vbench", "numerics"))
+                             if name in ("python", "numpy", "vbench", "numerics", "cpu"))
         key = (run.git_revision or "unknown", versions, run.host or "unknown")
         groups.setdefault(key, []).append(run.finished_at or "")
     out = []
