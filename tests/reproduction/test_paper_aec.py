@@ -1,8 +1,8 @@
 """The paper's AEC numbers, by training for real: 5 seeds x 100,000 iterations a condition.
 
 Long (about 5 minutes for the control, 10 for the pan sweep (its pan 0 is the control),
-15 for the pan sweep on ``natural-textured`` and 7 for the bases under roll and tilt (3
-of the sweeps' seeds, each checked on its own), on 2 cores); run with
+9 for the pan sweep on ``natural-textured`` (3 of its 5 seeds) and 7 for the bases under
+roll and tilt (3 of the sweeps' seeds, each checked on its own), on 2 cores); run with
 ``pytest -m reproduction`` (CI runs them after the main suite). Statistics on ``natural``
 are medians over the 5 seeds: one seed in five may fall into the biased basin the notes
 describe; on ``natural-textured`` they are the issue's means.
@@ -26,17 +26,21 @@ import pytest
 from support import REPO, SCENARIOS
 
 from vbench.cli import main
+from vbench.numerics import cpu_label, numerics_label
 from vbench.results import ResultStore
 
 pytestmark = pytest.mark.reproduction
 
 
-def run(name: str, folder: Path, scenario: Path | None = None
+def run(name: str, folder: Path, scenario: Path | None = None, *overrides: str
         ) -> dict[str, list[dict[str, float]]]:
-    """Run a shipped scenario (or the file ``scenario`` naming ``name``); metrics by condition."""
+    """Run a shipped scenario (or the file ``scenario`` naming ``name``), with ``--set``
+    ``overrides``; metrics by condition."""
     db = folder / "paper.db"
     path = scenario or SCENARIOS / f"{name}.toml"
-    assert main(["run", str(path), "--db", str(db), "--jobs", "2", "--no-progress"]) == 0
+    sets = [argument for override in overrides for argument in ("--set", override)]
+    assert main(["run", str(path), "--db", str(db), "--jobs", "2", "--no-progress",
+                 *sets]) == 0
     with ResultStore(db) as store:
         by_condition: dict[str, list[dict[str, float]]] = {}
         for record in store.runs(scenario=name, status="finished"):
@@ -67,8 +71,12 @@ def test_control_reruns_to_its_published_table(control: list[dict[str, float]],
     out = control_folder / "published"
     assert main(["leaderboard", "--db", str(control_folder / "paper.db"), "--scenario",
                  "control", "--out", str(out), "--no-figures"]) == 0
+    published = json.loads((REPO / "leaderboard" / "data" / "control.json").read_text())
+    made_with = "; ".join(part["versions"] for part in published["provenance"])
     assert (out / "control.csv").read_text() == (REPO / "leaderboard" / "control.csv"
-                                                 ).read_text()
+                                                 ).read_text(), (
+        f"published from runs with {made_with}; rerun here on {cpu_label()} "
+        f"({numerics_label()}): the kernels differ where vbench.numerics does not pin them")
 
 
 def test_control_test_median_matches_the_paper(control: list[dict[str, float]]) -> None:
@@ -173,11 +181,16 @@ def test_pan_is_compensated(pan: dict[str, list[dict[str, float]]], level: str) 
     assert median(pan[level], "tail_mean") - median(pan["pan0"], "tail_mean") <= 0.3
 
 
+#: Seeds of the textured pan sweep in CI: its first 3 of the published 5 (CI's time budget).
+TEXTURED_SEEDS = 3
+
+
 @pytest.fixture(scope="module")
 def textured(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, float]]]:
-    runs = run("textured_pan_sweep", tmp_path_factory.mktemp("textured"))
+    runs = run("textured_pan_sweep", tmp_path_factory.mktemp("textured"), None,
+               f"scenario.seeds={TEXTURED_SEEDS}")
     assert sorted(runs) == ["pan0", "pan2", "pan4"]
-    assert all(len(seeds) == 5 for seeds in runs.values())
+    assert all(len(seeds) == TEXTURED_SEEDS for seeds in runs.values())
     return runs
 
 
