@@ -199,19 +199,24 @@ def test_the_name_server_gone_mid_run_stops_the_run_cleanly(
 
 # --- Ctrl-C ---------------------------------------------------------------------------------
 
+#: The slow condition's eye speed (deg/s) in the Ctrl-C test.
+SLOW_DEG_S = 0.5
+
+
 def test_ctrl_c_stops_the_motion_and_keeps_the_finished_job(
         sim: Sim, yarp_network: YarpNetwork, in_network: Any, tmp_path: Path) -> None:
-    """SIGINT to `vbench run` while the eyes move slowly (2 deg/s): the joint stops where it
-    is (its target becomes where it stopped, short of the one commanded), exit 130, the
-    first job stays finished."""
+    """SIGINT to `vbench run` while the eyes move slowly (0.5 deg/s): the joint stops where
+    it is (its target becomes where it stopped, short of the one commanded), exit 130, the
+    first job stays finished. The slow job lasts tens of seconds, so the signal lands in
+    it even when a busy machine polls slowly (at 2 deg/s it once ended first)."""
     yarp = in_network
-    conditions = """
+    conditions = f"""
 [[conditions]]
 id = "fast"
 
 [[conditions]]
 id = "slow"
-backend = { params = { speed_deg_s = 2.0 } }
+backend = {{ params = {{ speed_deg_s = {SLOW_DEG_S} }} }}
 """
     scenario = write_scenario(tmp_path, _scenario(
         "icub_ctrl_c", f'{OWN}, local_prefix = "/vbench/ctrlc", speed_deg_s = 100.0, '
@@ -239,8 +244,9 @@ backend = { params = { speed_deg_s = 2.0 } }
         assert watcher.encoder(5)[0] == pytest.approx(stopped, abs=1e-9)  # it stays
         assert watcher.target(5) == pytest.approx(stopped, abs=1e-6)  # stopped, no new target
         assert abs(target - stopped) > 0.5, (target, stopped)  # short of where it went
-        print(f"stopped {abs(stopped - moving):.3f} deg after the SIGINT (at 2 deg/s: "
-              f"{abs(stopped - moving) / 2.0 * 1000:.0f} ms), {abs(target - stopped):.2f} deg "
+        print(f"stopped {abs(stopped - moving):.3f} deg after the SIGINT (at {SLOW_DEG_S} "
+              f"deg/s: {abs(stopped - moving) / SLOW_DEG_S * 1000:.0f} ms), "
+              f"{abs(target - stopped):.2f} deg "
               f"short of the target")
         log = processes.log("run")
         _clean(log)

@@ -45,13 +45,32 @@ def stored(db: Path) -> dict[str, tuple[str, dict[str, float]]]:
 
 
 def workers_of(pid: int) -> list[int]:
+    """The pool workers among the children of ``pid`` (threads and children may end while
+    /proc is read: those are skipped)."""
     found = []
     for task in Path(f"/proc/{pid}/task").iterdir():
-        for child in (task / "children").read_text().split():
-            command = Path(f"/proc/{child}/cmdline").read_bytes()
+        try:
+            children = (task / "children").read_text().split()
+        except FileNotFoundError:
+            continue
+        for child in children:
+            try:
+                command = Path(f"/proc/{child}/cmdline").read_bytes()
+            except FileNotFoundError:
+                continue
             if b"multiprocessing.spawn" in command and b"resource_tracker" not in command:
                 found.append(int(child))
     return found
+
+
+def wait_for_workers(parent: subprocess.Popen[str], count: int = 2,
+                     timeout: float = 120.0) -> None:
+    """Until the run's pool has ``count`` workers (polled, so a busy machine only waits)."""
+    deadline = time.monotonic() + timeout
+    while len(workers_of(parent.pid)) < count:
+        assert parent.poll() is None, "the run ended before its workers started"
+        assert time.monotonic() < deadline, f"no {count} workers after {timeout:.0f} s"
+        time.sleep(0.05)
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +91,8 @@ def test_a_worker_killed_at_a_random_point_is_retried(seed: int, tmp_path: Path,
                                str(db), "--jobs", "2", "--no-progress"],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     rng = np.random.default_rng(seed)
-    time.sleep(float(rng.uniform(1.5, 5.0)))
+    wait_for_workers(parent)  # spawned workers take a while on a busy machine
+    time.sleep(float(rng.uniform(0.5, 3.5)))  # then a random point of their jobs
     workers = workers_of(parent.pid)
     assert workers, "no worker to kill (the run ended too soon?)"
     os.kill(int(rng.choice(workers)), signal.SIGKILL)
