@@ -31,7 +31,7 @@ OWN = 'robot = "/icubOwn", stimulus_port = "/vbench/own/stimulus:i"'
 
 
 def _scenario(name: str, backend: str, iterations: int = 40, seeds: int = 2,
-              extra: str = "") -> str:
+              extra: str = "", controller: str = 'name = "correlation"') -> str:
     return f"""
 [scenario]
 name = "{name}"
@@ -49,7 +49,7 @@ enabled = false
 iterations = {iterations}
 
 [[controllers]]
-name = "correlation"
+{controller}
 {extra}
 """
 
@@ -207,8 +207,10 @@ def test_ctrl_c_stops_the_motion_and_keeps_the_finished_job(
         sim: Sim, yarp_network: YarpNetwork, in_network: Any, tmp_path: Path) -> None:
     """SIGINT to `vbench run` while the eyes move slowly (0.5 deg/s): the joint stops where
     it is (its target becomes where it stopped, short of the one commanded), exit 130, the
-    first job stays finished. The slow job lasts tens of seconds, so the signal lands in
-    it even when a busy machine polls slowly (at 2 deg/s it once ended first)."""
+    first job stays finished. The controller moves 3 deg every step, so every step of the
+    slow job spends 3 s with more than 1.5 deg to go. (With the correlation baseline only
+    its first step did: a busy machine's slow polling once missed that window, and the
+    job ended before the signal.)"""
     yarp = in_network
     conditions = f"""
 [[conditions]]
@@ -220,7 +222,8 @@ backend = {{ params = {{ speed_deg_s = {SLOW_DEG_S} }} }}
 """
     scenario = write_scenario(tmp_path, _scenario(
         "icub_ctrl_c", f'{OWN}, local_prefix = "/vbench/ctrlc", speed_deg_s = 100.0, '
-        "timeout_s = 5.0", iterations=20, seeds=1, extra=conditions))
+        "timeout_s = 5.0", iterations=20, seeds=1, extra=conditions,
+        controller='name = "random"\nparams = { actions_deg = [-3.0, 3.0] }'))
     db = tmp_path / "r.db"
     processes = Processes(yarp_network.netns, yarp_network.env, tmp_path / "logs")
     watcher = Head(yarp, "/icubOwn/head", "/test/ctrlc/head")
