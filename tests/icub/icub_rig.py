@@ -29,8 +29,11 @@ PR_SET_PDEATHSIG = 1
 _libc = ctypes.CDLL(None, use_errno=True)
 
 
-def _die_with_parent() -> None:  # in the child before exec: SIGKILL if pytest dies
+def _die_with_parent() -> None:
+    """In the child before exec: SIGKILL if pytest dies; and take Ctrl-C even where pytest
+    runs with SIGINT ignored (a shell's background job), which the child would inherit."""
     _libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def setns(fd: int) -> None:

@@ -208,9 +208,8 @@ def test_ctrl_c_stops_the_motion_and_keeps_the_finished_job(
     """SIGINT to `vbench run` while the eyes move slowly (0.5 deg/s): the joint stops where
     it is (its target becomes where it stopped, short of the one commanded), exit 130, the
     first job stays finished. The controller moves 3 deg every step, so every step of the
-    slow job spends 3 s with more than 1.5 deg to go. (With the correlation baseline only
-    its first step did: a busy machine's slow polling once missed that window, and the
-    job ended before the signal.)"""
+    slow job spends 3 s with more than 1.5 deg to go (the correlation baseline's first
+    step alone did)."""
     yarp = in_network
     conditions = f"""
 [[conditions]]

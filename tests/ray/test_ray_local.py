@@ -92,8 +92,13 @@ def test_ctrl_c_hands_back_what_finished_and_cancels_the_rest(tmp_path: Path) ->
 
     executor = RayExecutor(RayParams(), ExecutorContext(workers=2))
     started = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        executor.run(iter(short + long), execute, outcomes.append, on_progress)
+    # Python ignores SIGINT when started with it ignored (a shell's background job): take it
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            executor.run(iter(short + long), execute, outcomes.append, on_progress)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert "interrupting" in progress
     assert sorted(o.key for o in outcomes) == sorted(job.key for job in short)
     assert all(o.error is None for o in outcomes)
