@@ -119,3 +119,9 @@ def run_scripted_job(job: ScriptedJob, reporter: JobReporter) -> JobOutcome:
     finally:  # what a backend's close() does: stop the robot's eyes, say
         if job.attempts:
             (Path(job.attempts) / f"closed-{job.key}").touch()
+
+
+def catch_sigint() -> None:
+    """In a child before exec: take Ctrl-C even if the tests run where SIGINT is ignored (a
+    shell starts a background job so, and children inherit the ignoring)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -62,29 +62,33 @@ PINNED_LABEL = "pinned: haswell v2"
 CPUINFO = Path("/proc/cpuinfo")
 
 
-def _cpuinfo_field(name: str, cpuinfo: Path) -> str:
-    """The first value of a field of /proc/cpuinfo ('' when unreadable or absent)."""
+def _first_cpu(cpuinfo: Path) -> dict[str, str]:
+    """The fields of the first processor in /proc/cpuinfo (none when unreadable)."""
     try:
         text = cpuinfo.read_text(encoding="utf-8", errors="replace")
     except OSError:
-        return ""
-    return next((line.split(":", 1)[1].strip() for line in text.splitlines()
-                 if line.split(":", 1)[0].strip() == name and ":" in line), "")
+        return {}
+    fields: dict[str, str] = {}
+    for line in text.splitlines():
+        name, colon, value = line.partition(":")
+        if colon:
+            fields.setdefault(name.strip(), value.strip())
+    return fields
 
 
 def _has_haswell_level(cpuinfo: Path = CPUINFO) -> bool:
     """Whether this CPU has AVX2 and FMA (read without loading NumPy)."""
     if platform.machine().lower() not in ("x86_64", "amd64"):
         return False
-    flags = _cpuinfo_field("flags", cpuinfo).split()
+    flags = _first_cpu(cpuinfo).get("flags", "").split()
     return "avx2" in flags and "fma" in flags
 
 
 def cpu_label(cpuinfo: Path = CPUINFO) -> str:
     """The CPU a run ran on, for its provenance: model name, and whether it has AVX-512."""
-    model = _cpuinfo_field("model name", cpuinfo) or platform.processor() or platform.machine()
-    flags = _cpuinfo_field("flags", cpuinfo).split()
-    return f"{model} (AVX-512)" if "avx512f" in flags else model
+    fields = _first_cpu(cpuinfo)
+    model = fields.get("model name") or platform.processor() or platform.machine()
+    return f"{model} (AVX-512)" if "avx512f" in fields.get("flags", "").split() else model
 
 
 def pinned_variables() -> dict[str, str]:

@@ -24,16 +24,17 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from support import catch_sigint
+
 CLONE_NEWNET = 0x40000000
 PR_SET_PDEATHSIG = 1
 _libc = ctypes.CDLL(None, use_errno=True)
 
 
 def _die_with_parent() -> None:
-    """In the child before exec: SIGKILL if pytest dies; and take Ctrl-C even where pytest
-    runs with SIGINT ignored (a shell's background job), which the child would inherit."""
+    """In the child before exec: SIGKILL if pytest dies; Ctrl-C taken (support's helper)."""
     _libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    catch_sigint()
 
 
 def setns(fd: int) -> None:

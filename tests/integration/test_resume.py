@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from support import controller_plugin, write_scenario
+from support import catch_sigint, controller_plugin, write_scenario
 
 import vbench.plugins as plugins
 from vbench.api import Controller, ControllerContext, NoParams, StereoFrame
@@ -47,12 +47,6 @@ def children(pid: int) -> list[int]:
         text = (task / "children").read_text().split()
         found += [int(child) for child in text]
     return found
-
-
-def catch_sigint() -> None:
-    """In the child: take Ctrl-C even if the test runs where SIGINT is ignored (a shell's
-    background job ignores it, and the ignoring is inherited)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def gone(pids: list[int], timeout: float = 20.0) -> bool:
