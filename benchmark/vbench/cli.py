@@ -13,31 +13,38 @@ from collections.abc import Sequence
 import click
 
 from vbench import __version__
-from vbench.commands import (
-    landscape_command,
-    leaderboard_command,
-    new_plugin_command,
-    plugins_command,
-    results_command,
-    run_command,
-    validate_command,
-)
+from vbench.commands.lazy import LazyCommand, LazyGroup
 from vbench.errors import Interrupted, VbenchError
 from vbench.plugins import add_commands, default_registry
 
 INTERRUPTED = 130
 
+#: The core's commands, imported only when run (``vbench --help`` imports none of them).
+COMMANDS = {
+    "run": LazyCommand("vbench.commands.run_command:run",
+                       "Run scenario or suite files; finished jobs are skipped."),
+    "validate": LazyCommand("vbench.commands.validate_command:validate",
+                            "Check scenario files without running them; list their jobs."),
+    "plugins": LazyCommand("vbench.commands.plugins_command:plugins",
+                           "Installed plugins, what each registers, and failures."),
+    "results": LazyCommand("vbench.commands.results_command:results",
+                           "One row per stored run, one run in full, or their cost."),
+    "leaderboard": LazyCommand("vbench.commands.leaderboard_command:leaderboard",
+                               "Tables over seeds (95% CIs), figures and the site."),
+    "landscape": LazyCommand("vbench.commands.landscape_command:landscape",
+                             "What stored controllers make of frames at known offsets."),
+    "new-plugin": LazyCommand("vbench.commands.new_plugin_command:new_plugin",
+                              "Write a pip-installable plugin skeleton with its test."),
+}
+
 
 def build_cli() -> click.Group:
-    @click.group(context_settings={"help_option_names": ["-h", "--help"]})
+    @click.group(cls=LazyGroup, lazy=COMMANDS,
+                 context_settings={"help_option_names": ["-h", "--help"]})
     @click.version_option(__version__, prog_name="vbench")
     def cli() -> None:
         """vbench: benchmark vergence controllers on simulated and real binocular heads."""
 
-    for command in (run_command.run, validate_command.validate, plugins_command.plugins,
-                    results_command.results, leaderboard_command.leaderboard,
-                    landscape_command.landscape, new_plugin_command.new_plugin):
-        cli.add_command(command)
     add_commands(default_registry(), cli)
     return cli
 

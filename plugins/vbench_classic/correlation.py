@@ -1,14 +1,13 @@
 """Correlation vergence: match the left fovea along the right image's row band.
 
 Zero-mean normalised cross-correlation of a central ``template`` x ``template`` patch of
-the left image with every horizontal shift of the right image up to +-``search`` px,
-then a parabola through the peak and its neighbours for sub-pixel disparity. The
-peak correlation is the confidence.
+the left image with every horizontal shift of the right image up to +-``search`` px
+(:func:`vbench_classic.kernels.ncc_profile`), then a parabola through the peak and its
+neighbours for sub-pixel disparity. The peak correlation is the confidence.
 """
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 from pydantic import Field
 
@@ -19,43 +18,6 @@ from vbench_classic.command import CommandParams, DisparityController, VergenceC
 class CorrelationParams(CommandParams):
     template: int = Field(32, ge=4, le=240, description="side of the matched patch, px")
     search: int = Field(64, ge=1, le=150, description="largest disparity searched, px")
-
-
-@numba.njit(cache=True, fastmath=True)
-def ncc_profile(left: np.ndarray, right: np.ndarray, size: int, search: int,
-                out: np.ndarray) -> None:
-    """out[k] = ZNCC of the central left patch with the right patch shifted by k - search."""
-    rows, cols = left.shape
-    r0 = (rows - size) // 2
-    c0 = (cols - size) // 2
-    n = size * size
-    mean_l = 0.0
-    for i in range(size):
-        for j in range(size):
-            mean_l += left[r0 + i, c0 + j]
-    mean_l /= n
-    var_l = 0.0
-    for i in range(size):
-        for j in range(size):
-            d = left[r0 + i, c0 + j] - mean_l
-            var_l += d * d
-    for k in range(2 * search + 1):
-        shift = k - search
-        mean_r = 0.0
-        for i in range(size):
-            for j in range(size):
-                mean_r += right[r0 + i, c0 + j + shift]
-        mean_r /= n
-        cross = 0.0
-        var_r = 0.0
-        for i in range(size):
-            for j in range(size):
-                a = left[r0 + i, c0 + j] - mean_l
-                b = right[r0 + i, c0 + j + shift] - mean_r
-                cross += a * b
-                var_r += b * b
-        denominator = np.sqrt(var_l * var_r)
-        out[k] = cross / denominator if denominator > 1e-12 else 0.0
 
 
 def peak(scores: np.ndarray) -> tuple[float, float]:
@@ -78,11 +40,14 @@ class Correlation(DisparityController):
         self.command = VergenceCommand(params)
         self.observation_size = (params.template + 2 * params.search, params.template)
         self._scores = np.empty(2 * params.search + 1)
+        from vbench_classic.kernels import ncc_profile  # numba loads with the first baseline
+
+        self._profile = ncc_profile
 
     def disparity(self, frame: StereoFrame) -> tuple[float, float]:
         """(disparity px, confidence) of the fovea."""
-        ncc_profile(frame.left, frame.right, self.params.template, self.params.search,
-                    self._scores)
+        self._profile(frame.left, frame.right, self.params.template, self.params.search,
+                      self._scores)
         position, confidence = peak(self._scores)
         return position - self.params.search, confidence
 

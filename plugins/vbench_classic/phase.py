@@ -24,6 +24,11 @@ class PhaseParams(CommandParams):
     regularisation: float = Field(1e-6, gt=0.0, description="added to |cross power|")
 
 
+def _rfft2(image: np.ndarray) -> np.ndarray:
+    """numpy.fft.rfft2 without its argument handling (a third of its time on 128 px)."""
+    return np.fft.fft(np.fft.rfft(image, axis=1), axis=0)
+
+
 class PhaseCorrelation(DisparityController):
     """Shift estimation from the phase of the cross-power spectrum."""
 
@@ -38,11 +43,16 @@ class PhaseCorrelation(DisparityController):
         """(horizontal disparity px, peak height) of the fovea."""
         left = (frame.left - frame.left.mean()) * self.taper
         right = (frame.right - frame.right.mean()) * self.taper
-        cross = np.fft.rfft2(right) * np.conj(np.fft.rfft2(left))
-        cross /= np.abs(cross) + self.params.regularisation
-        surface = np.fft.fftshift(np.fft.irfft2(cross, s=left.shape))
-        row, _ = np.unravel_index(int(np.argmax(surface)), surface.shape)
+        cross = _rfft2(right)
+        cross *= np.conj(_rfft2(left))
+        magnitude = np.abs(cross)
+        magnitude += self.params.regularisation
+        np.reciprocal(magnitude, out=magnitude)
+        cross *= magnitude
+        surface = np.fft.irfft(np.fft.ifft(cross, axis=0), n=left.shape[1], axis=1)
+        # the peak of the fft-shifted surface, found on the unshifted one
+        columns = surface.shape[1]
+        row, _ = divmod(int(np.argmax(surface)), columns)
         centre = self.params.window // 2
-        position, height = peak(surface[row])
+        position, height = peak(np.roll(surface[row], columns // 2))
         return position - centre, float(height)
-

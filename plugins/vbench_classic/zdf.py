@@ -9,7 +9,6 @@ holds when no shift stands out from the others (a textureless or ambiguous view)
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 from pydantic import Field
 
@@ -29,28 +28,6 @@ class ZDFParams(CommandParams):
                                               "shift's score by less")
 
 
-@numba.njit(cache=True, fastmath=True)
-def horopter_scores(left: np.ndarray, right: np.ndarray, size: int, search: int,
-                    tolerance: float, weights: np.ndarray, out: np.ndarray) -> None:
-    """out[k] = weighted fraction of textured fovea pixels matching at shift k - search."""
-    rows, cols = left.shape
-    r0 = (rows - size) // 2
-    c0 = (cols - size) // 2
-    for k in range(2 * search + 1):
-        shift = k - search
-        matched = 0.0
-        total = 0.0
-        for i in range(size):
-            for j in range(size):
-                w = weights[i, j]
-                if w == 0.0:
-                    continue
-                total += w
-                if abs(left[r0 + i, c0 + j] - right[r0 + i, c0 + j + shift]) < tolerance:
-                    matched += w
-        out[k] = matched / total if total > 0.0 else 0.0
-
-
 class ZeroDisparityFilter(DisparityController):
     """Virtual horopter: pick the shift under which the fovea's centre matches best."""
 
@@ -60,23 +37,20 @@ class ZeroDisparityFilter(DisparityController):
         self.observation_size = (params.window + 2 * params.search, params.window)
         axis = np.arange(params.window) - (params.window - 1) / 2.0
         self.centre = np.exp(-(axis[:, None] ** 2 + axis[None, :] ** 2)
-                             / (2.0 * params.centre_sigma ** 2))
+                             / (2.0 * params.centre_sigma ** 2)).astype(np.float32)
         self._scores = np.empty(2 * params.search + 1)
+        self._weights = np.zeros((params.window, params.window), np.float32)
+        from vbench_classic import kernels  # numba loads with the first baseline built
+
+        self._weigh, self._scores_at = kernels.textured_centre, kernels.horopter_scores
 
     def disparity(self, frame: StereoFrame) -> tuple[float, float]:
         """(disparity px, how far the best shift stands above the median one)."""
         p = self.params
-        r0 = (frame.left.shape[0] - p.window) // 2
-        c0 = (frame.left.shape[1] - p.window) // 2
-        fovea = frame.left[r0:r0 + p.window, c0:c0 + p.window]
-        contrast = float(fovea.std())
+        contrast = self._weigh(frame.left, p.window, self.centre, self._weights)
         if contrast < 1e-6:
             return 0.0, 0.0
-        gy, gx = np.gradient(fovea)
-        textured = np.hypot(gx, gy) > 0.25 * contrast
-        weights = np.where(textured, self.centre, 0.0)
-        horopter_scores(frame.left, frame.right, p.window, p.search, p.tolerance * contrast,
-                        weights, self._scores)
+        self._scores_at(frame.left, frame.right, p.window, p.search, p.tolerance * contrast,
+                        self._weights, self._scores)
         position, best = peak(self._scores)
         return position - p.search, best - float(np.median(self._scores))
-

@@ -54,6 +54,6 @@ def test_every_numba_kernel_avoids_avx512_and_estimates(tmp_path: Path) -> None:
     kernels = json.loads(report.stdout.strip().splitlines()[-1])
     families = {name.rsplit(".", 1)[0] for name in kernels}
     assert {"vbench_aec.pursuit", "vbench_aec.patches", "vbench_planar.sampler",
-            "vbench_classic.correlation", "vbench_classic.zdf"} <= families, sorted(kernels)
+            "vbench_classic.kernels"} <= families, sorted(kernels)
     offending = {name: hits for name, hits in kernels.items() if hits}
     assert not offending, offending
