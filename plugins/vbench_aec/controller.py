@@ -25,7 +25,6 @@ from vbench.api import (
 )
 from vbench_aec.actor_critic import NaturalActorCritic, Rates
 from vbench_aec.coder import SparseCoder
-from vbench_aec.figures import write_bases_image
 from vbench_aec.params import AECParams
 from vbench_aec.patches import Scale
 from vbench_aec.tuning import basis_tuning, write_tuning
@@ -174,9 +173,8 @@ class AEC(Controller):
         return out
 
     def artifacts(self, directory: Path) -> Sequence[Path]:
-        """``bases.png`` (every basis) and ``bases_tuning.{png,json}`` (what they encode)."""
+        """``bases_tuning.json`` (what the bases encode); the figures of the bases are drawn
+        from the stored state on request (``vbench aec figures``)."""
         dictionaries = [(scale.name, coder.dictionary) for scale, coder in
                         zip(self.scales, self.coders, strict=True)]
-        path = directory / "bases.png"
-        write_bases_image(path, dictionaries, self.params.patch_size)
-        return [path, *write_tuning(directory, dictionaries, self.params.patch_size)]
+        return [write_tuning(directory, dictionaries, self.params.patch_size)]

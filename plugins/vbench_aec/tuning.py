@@ -244,16 +244,22 @@ def _orientation(jxx: np.ndarray, jyy: np.ndarray,
 
 
 def write_tuning(directory: Path, dictionaries: Sequence[tuple[str, np.ndarray]],
-                 patch: int) -> list[Path]:
-    """``bases_tuning.json`` (each scale's summary) and ``bases_tuning.png`` (histograms)."""
-    tunings = [(name, basis_tuning(d, patch)) for name, d in dictionaries]
-    summary = {name: {key: round(value, 4) for key, value in tuning.summary().items()}
-               for name, tuning in tunings}
+                 patch: int) -> Path:
+    """``bases_tuning.json``: each scale's summary (its figure: :func:`plot_tuning`)."""
+    summary = {name: {key: round(value, 4) for key, value in
+                      basis_tuning(d, patch).summary().items()}
+               for name, d in dictionaries}
     data_path = directory / "bases_tuning.json"
     data_path.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
-    figure_path = directory / "bases_tuning.png"
-    _plot(figure_path, tunings)
-    return [figure_path, data_path]
+    return data_path
+
+
+def plot_tuning(path: Path, dictionaries: Sequence[tuple[str, np.ndarray]],
+                patch: int) -> Path:
+    """``path`` (a PNG): each scale's histograms of ocular balance, interocular shift,
+    orientation and rotation."""
+    _plot(path, [(name, basis_tuning(d, patch)) for name, d in dictionaries])
+    return path
 
 
 def _plot(path: Path, tunings: Sequence[tuple[str, BasisTuning]]) -> None:

@@ -23,7 +23,6 @@ from pydantic import Field
 
 from vbench.api import Box, CameraModel, Params, Perturbation, PerturbationContext
 from vbench.geometry import apply_homography, rotation_x, rotation_y, rotation_z
-from vbench_perturbations.warp import warp_cubic
 
 MAX_ANGLE_DEG = 45.0
 
@@ -55,6 +54,9 @@ class CameraRotation(Perturbation):
         k = camera.intrinsics
         self.homography = k @ rotation @ np.linalg.inv(k)
         self.inverse = np.linalg.inv(self.homography)
+        from vbench_perturbations.warp import warp_cubic  # numba loads with the first insult
+
+        self._warp = warp_cubic
 
     @classmethod
     def from_params(cls, params: RotationParams, context: PerturbationContext
@@ -81,7 +83,7 @@ class CameraRotation(Perturbation):
 
     def apply(self, image: np.ndarray, source: Box, box: Box) -> np.ndarray:
         out = np.empty(box.shape, dtype=np.float32)
-        warp_cubic(np.ascontiguousarray(image, dtype=np.float32), source.x0, source.y0, out,
+        self._warp(np.ascontiguousarray(image, dtype=np.float32), source.x0, source.y0, out,
                    box.x0, box.y0, self.inverse, 0.0)
         return out
 

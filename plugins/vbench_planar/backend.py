@@ -29,7 +29,6 @@ from vbench.api import (
 )
 from vbench.geometry import rotation_y
 from vbench.imaging import gaussian_pyramid
-from vbench_planar.sampler import render_general, render_separable
 
 
 class PlanarParams(Params):
@@ -83,6 +82,9 @@ class PlanarBackend(Backend):
         self._vergence = 0.5 * (p.vergence_min_deg + p.vergence_max_deg)
         self._image_to_texel: dict[str, tuple[np.ndarray, bool]] = {}
         self._blend: tuple[int, float] = (0, 0.0)
+        from vbench_planar import sampler  # numba loads with the first backend built
+
+        self._kernels = (sampler.render_separable, sampler.render_general)
 
     @classmethod
     def from_params(cls, params: PlanarParams, context: BackendContext) -> PlanarBackend:
@@ -207,7 +209,7 @@ class PlanarBackend(Backend):
 
     def _render_level(self, inverse: np.ndarray, separable: bool, box: Box,
                       level: int) -> np.ndarray:
-        kernel = render_separable if separable else render_general
+        kernel = self._kernels[0] if separable else self._kernels[1]
         texture, scale, background = self._levels[level], 0.5 ** level, self.params.background
         if self.camera.sensor.contains(box):
             out = np.empty(box.shape, dtype=np.float32)

@@ -52,11 +52,15 @@ def test_a_short_training_run_verges_far_better_than_random(tmp_path: Path) -> N
     assert len(runs) == 4
     assert all(float(np.mean(errors)) < 3.0 for errors in late)  # exploring, yet far below 7.5
     assert min(r.metrics["test_median"] for r in runs) < 1.0  # greedy, held-out textures
-    assert {"bases.png", "bases_tuning.png", "bases_tuning.json", "controller_state"} <= names
-    for seed in (0, 1):
-        folder = tmp_path / "artifacts" / "aec_short" / "default" / "aec" / f"seed{seed}"
+    assert names == {"bases_tuning.json", "controller_state"}  # figures: on request
+    folders = [tmp_path / "artifacts" / "aec_short" / "default" / "aec" / f"seed{seed}"
+               for seed in (0, 1)]
+    assert main(["aec", "figures", *map(str, folders)]) == 0
+    for folder in folders:
         with Image.open(folder / "bases.png") as image:
             assert image.width > 400
+        with Image.open(folder / "bases_tuning.png") as image:
+            assert image.height > 300
         # random initial bases: matched, oriented and shifted all ~0 (tests/unit/aec)
         tuning = json.loads((folder / "bases_tuning.json").read_text())
         metrics = next(r.metrics for r in runs if r.seed_index == seed)

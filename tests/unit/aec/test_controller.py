@@ -19,6 +19,7 @@ from vbench.api import (
 )
 from vbench.testing import Viewer
 from vbench_aec import AEC, AECParams
+from vbench_aec.commands import STATE_FILE, draw_figures
 from vbench_planar import PlanarBackend
 
 
@@ -156,9 +157,11 @@ def test_the_summary_reports_each_scales_basis_tuning() -> None:
     assert summary["fine_vshifted"] == 0.0
 
 
-def test_the_bases_image_shows_both_scales(tmp_path: Path) -> None:
+def test_a_run_stores_the_tuning_and_the_figures_come_from_its_state(tmp_path: Path) -> None:
     aec = AEC(AECParams(), context(7))
-    path, tuning_figure, tuning_data = aec.artifacts(tmp_path)
+    (tuning_data,) = aec.artifacts(tmp_path)
+    aec.save_state(tmp_path / STATE_FILE)
+    path, tuning_figure = draw_figures(tmp_path / STATE_FILE, tmp_path / "figures")
     assert tuning_figure.name == "bases_tuning.png" and tuning_figure.stat().st_size > 0
     summary = json.loads(tuning_data.read_text())
     assert set(summary) == {"coarse", "fine"}

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vbench_aec.tuning import basis_tuning, write_tuning
+from vbench_aec.tuning import basis_tuning, plot_tuning, write_tuning
 
 PATCH = 8
 
@@ -139,7 +139,8 @@ def test_bad_shapes_are_refused() -> None:
 
 def test_the_summary_and_figure_are_written(tmp_path: Path) -> None:
     bases = np.stack([stereo(gabor(), gabor(s)) for s in (-2.0, 0.0, 1.0, 2.0)])
-    figure, data = write_tuning(tmp_path, [("fine", bases)], PATCH)
+    data = write_tuning(tmp_path, [("fine", bases)], PATCH)
+    figure = plot_tuning(tmp_path / "tuning.png", [("fine", bases)], PATCH)
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     summary = json.loads(data.read_text())["fine"]
     assert summary["matched"] == 1.0 and summary["shifted"] == 0.75

@@ -1,0 +1,167 @@
+"""Measure another revision against this working tree, side by side, in one run.
+
+    python benchmarks/compare.py 8ade34d [--rounds 3] [--json out.json]
+
+The other revision is checked out into a temporary git worktree and run from there (its
+``benchmark/`` and ``plugins/`` first on ``PYTHONPATH``, with this environment's
+packages). Both versions are measured in turns (old, new, old, new, ...), each measure
+keeps its best of ``--rounds``, and the table gives both and their ratio: a shared,
+noisy machine slows both alike, so the ratio holds where the absolute figures do not.
+
+Measured, each in a fresh process:
+
+- per training iteration of each controller on planar (clean, and the AEC under tilt
+  and blur): the marginal cost, (train time of a long run - of a short one) / (the
+  difference in iterations), from the ``train_s`` each run stores, so imports, textures
+  and the test phase are left out;
+- a job's fixed cost: the wall time of ``vbench run`` on a 200-iteration AEC job;
+- ``vbench --help``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+SCENARIO = """
+[scenario]
+name = "speed"
+seeds = 1
+seed = 2013
+[textures]
+train = "natural"
+test = "natural-holdout"
+[protocol.train]
+iterations = 1000
+[protocol.test]
+iterations = 1000
+[[controllers]]
+name = "{controller}"
+{perturbation}
+"""
+TILT = '[[perturbations]]\nname = "tilt"\nparams = { angle = 2.0 }'
+BLUR = '[[perturbations]]\nname = "blur"\nparams = { sigma = 4.0 }'
+#: label -> (controller, perturbation, short and long iterations)
+ITERATION_CASES = {
+    "aec": ("aec", "", 500, 3000),
+    "aec, tilt 2": ("aec", TILT, 500, 3000),
+    "aec, blur 4": ("aec", BLUR, 500, 3000),
+    "correlation": ("correlation", "", 1000, 6000),
+    "phase": ("phase", "", 1000, 6000),
+    "zdf": ("zdf", "", 1000, 6000),
+}
+
+
+@dataclass(frozen=True)
+class Version:
+    name: str
+    root: Path
+
+    def environment(self) -> dict[str, str]:
+        env = dict(os.environ)
+        paths = [str(self.root / "benchmark"), str(self.root / "plugins")]
+        env["PYTHONPATH"] = os.pathsep.join([*paths, env.get("PYTHONPATH", "")]).rstrip(
+            os.pathsep)
+        return env
+
+    def vbench(self, *args: str, cwd: Path) -> float:
+        """Wall seconds of ``vbench ARGS`` run from this version's code."""
+        started = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "vbench", *args], cwd=cwd, check=True,
+                       env=self.environment(), stdout=subprocess.DEVNULL,
+                       stderr=subprocess.PIPE)
+        return time.perf_counter() - started
+
+
+def train_seconds(db: Path) -> float:
+    with sqlite3.connect(db) as connection:
+        (timing,) = connection.execute("SELECT timing_json FROM runs").fetchone()
+    return float(json.loads(timing)["train_s"])
+
+
+def per_iteration_us(version: Version, case: str, folder: Path) -> float:
+    controller, perturbation, short, long = ITERATION_CASES[case]
+    scenario = folder / "speed.toml"
+    scenario.write_text(SCENARIO.format(controller=controller, perturbation=perturbation))
+    seconds = []
+    for iterations in (short, long):
+        db = folder / f"{iterations}.db"
+        db.unlink(missing_ok=True)
+        version.vbench("run", str(scenario), "--db", str(db), "--jobs", "1", "--no-progress",
+                       "--set", f"protocol.train.iterations={iterations}",
+                       "--set", "protocol.test.iterations=10", cwd=folder)
+        seconds.append(train_seconds(db))
+    return (seconds[1] - seconds[0]) / (long - short) * 1e6
+
+
+def job_wall_s(version: Version, folder: Path) -> float:
+    scenario = folder / "speed.toml"
+    scenario.write_text(SCENARIO.format(controller="aec", perturbation=""))
+    db = folder / "job.db"
+    db.unlink(missing_ok=True)
+    return version.vbench("run", str(scenario), "--db", str(db), "--jobs", "1",
+                          "--no-progress", "--set", "protocol.train.iterations=200",
+                          cwd=folder)
+
+
+def measure(version: Version, folder: Path) -> dict[str, float]:
+    out = {f"{case} (us/iteration)": per_iteration_us(version, case, folder)
+           for case in ITERATION_CASES}
+    out["200-iteration AEC job (s wall)"] = job_wall_s(version, folder)
+    out["vbench --help (s wall)"] = version.vbench("--help", cwd=folder)
+    return out
+
+
+def worktree(revision: str, folder: Path) -> Path:
+    path = folder / "old"
+    subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(path),
+                    revision], check=True, capture_output=True)
+    return path
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("revision", help="the revision to compare with (e.g. 8ade34d)")
+    parser.add_argument("--rounds", type=int, default=3, help="best of this many turns")
+    parser.add_argument("--json", type=Path, default=None, help="also write the figures here")
+    args = parser.parse_args()
+    folder = Path(tempfile.mkdtemp(prefix="vbench-compare-"))
+    old_root = worktree(args.revision, folder)
+    versions = [Version(args.revision, old_root), Version("this tree", REPO)]
+    best: dict[str, dict[str, float]] = {v.name: {} for v in versions}
+    try:
+        for _ in range(args.rounds + 1):  # the first turn compiles each version's kernels
+            for version in versions:
+                work = folder / "work" / version.name.replace(" ", "_")
+                work.mkdir(parents=True, exist_ok=True)
+                for key, value in measure(version, work).items():
+                    best[version.name][key] = min(value, best[version.name].get(key, value))
+                print(f"turn done: {version.name}", file=sys.stderr, flush=True)
+    finally:
+        subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force",
+                        str(old_root)], check=False, capture_output=True)
+        shutil.rmtree(folder, ignore_errors=True)
+    old, new = (best[v.name] for v in versions)
+    print(f"| measure (best of {args.rounds}) | {args.revision} | this tree | ratio |")
+    print("|---|---|---|---|")
+    for key in old:
+        print(f"| {key} | {old[key]:,.3g} | {new[key]:,.3g} | {old[key] / new[key]:.2f}x |")
+    print(f"\nload average at the end: {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
+    if args.json:
+        args.json.write_text(json.dumps({"revision": args.revision, "old": old, "new": new},
+                                        indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
