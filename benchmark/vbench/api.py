@@ -500,6 +500,11 @@ class Backend(ABC):
         scene; a backend without scenes: the stimulus plane at ``depth_m``)."""
         return GazeHit(self.depth_m, "stimulus")
 
+    def provenance(self) -> Mapping[str, str]:
+        """What a run records of what rendered its images (e.g. ``gl_renderer``: software GL
+        must show), beside the versions; call after a render."""
+        return {}
+
     def close(self) -> None:  # noqa: B027 - optional hook
         """Release the simulator or the robot."""
 

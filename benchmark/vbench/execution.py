@@ -187,10 +187,19 @@ def run_job(job: JobSpec, reporter: JobReporter | None = None,
             series.update(_series("test", test))
         metrics.update(learned_metrics(controller))
         artifacts = _artifacts(controller)
+        recorded = {**versions(registry), **_renderer(backend)}
     finally:
         backend.close()
-    return JobResult(metrics, series, artifacts, versions(registry),
-                     time.perf_counter() - started, timing)
+    return JobResult(metrics, series, artifacts, recorded, time.perf_counter() - started, timing)
+
+
+def _renderer(backend: Backend) -> dict[str, str]:
+    """The backend's provenance (its GL renderer, say), checked to be strings."""
+    recorded = dict(backend.provenance())
+    if not all(isinstance(k, str) and isinstance(v, str) for k, v in recorded.items()):
+        raise ComponentError(f"{type(backend).__name__}.provenance() must map strings to "
+                             f"strings, not {recorded!r}")
+    return recorded
 
 
 def _train_metrics(record: PhaseRecord, config: TrainConfig) -> dict[str, float]:

@@ -131,6 +131,7 @@ class MujocoBackend(Backend):
             raise ComponentError(f"mujoco backend: cannot create an OpenGL context ({error}); "
                                  f"apt-get install {gl.APT_PACKAGES}") from error
         _current[0] = self
+        self._gl = gl.gl_strings()
         self._model: Any = None
         self._data: Any = None
         self._render: Any = None
@@ -478,6 +479,10 @@ class MujocoBackend(Backend):
                 for k in range(len(eyes))]
 
     # --- lifetime ------------------------------------------------------------------
+
+    def provenance(self) -> dict[str, str]:
+        """GL_VENDOR, GL_RENDERER and GL_VERSION of the context (software GL shows)."""
+        return dict(self._gl)
 
     def _check_open(self) -> None:
         if self._closed:

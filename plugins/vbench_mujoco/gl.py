@@ -76,3 +76,25 @@ def run_probe(platform: str, timeout_s: float) -> str | None:
         return f"mujoco backend: the mujoco package is not installed: {PIP_HINT}"
     detail = (result.stderr.strip().splitlines() or [f"exit code {result.returncode}"])[-1]
     return f"{hint} ({detail})"
+
+
+#: glGetString's names: GL_VENDOR, GL_RENDERER, GL_VERSION.
+GL_STRINGS = {"gl_vendor": 0x1F00, "gl_renderer": 0x1F01, "gl_version": 0x1F02}
+
+
+def gl_strings() -> dict[str, str]:
+    """The current context's vendor, renderer and version (llvmpipe: software GL), from
+    the GL library the context was made with; empty if none answers."""
+    import ctypes
+
+    for name in ("libOpenGL.so.0", "libGL.so.1"):
+        try:
+            library = ctypes.CDLL(name)
+        except OSError:
+            continue
+        library.glGetString.restype = ctypes.c_char_p
+        library.glGetString.argtypes = [ctypes.c_uint]
+        found = {key: library.glGetString(code) for key, code in GL_STRINGS.items()}
+        if all(found.values()):
+            return {key: value.decode("utf-8", "replace") for key, value in found.items()}
+    return {}

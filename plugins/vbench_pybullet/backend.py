@@ -482,6 +482,10 @@ class PybulletBackend(Backend):
         if self._closed:
             raise ComponentError("pybullet: the backend is closed")
 
+    def provenance(self) -> dict[str, str]:
+        """pybullet's renderer: TinyRenderer, in software on the CPU (no GL)."""
+        return {"renderer": "pybullet TinyRenderer (software, CPU)"}
+
     def close(self) -> None:
         if not self._closed:
             self._closed = True

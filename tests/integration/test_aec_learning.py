@@ -56,7 +56,7 @@ def test_a_short_training_run_verges_far_better_than_random(tmp_path: Path) -> N
     folders = [tmp_path / "artifacts" / "aec_short" / "default" / "aec" / f"seed{seed}"
                for seed in (0, 1)]
     assert main(["aec", "figures", *map(str, folders)]) == 0
-    for folder in folders:
+    for seed, folder in enumerate(folders):
         with Image.open(folder / "bases.png") as image:
             assert image.width > 400
         with Image.open(folder / "bases_tuning.png") as image:

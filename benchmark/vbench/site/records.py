@@ -127,11 +127,16 @@ def _description(runs: Iterable[RunRow]) -> str:
     return ""
 
 
+#: What the provenance table shows of each run's versions: the kernels, the CPU, and what
+#: rendered the images (software GL must be visible).
+PROVENANCE_KEYS = ("python", "numpy", "vbench", "numerics", "cpu", "gl_renderer", "renderer")
+
+
 def _provenance(runs: Iterable[RunRow]) -> tuple[Provenance, ...]:
     groups: dict[tuple[str, str, str], list[str]] = {}
     for run in runs:
         versions = ", ".join(f"{name} {version}" for name, version in sorted(run.versions.items())
-                             if name in ("python", "numpy", "vbench", "numerics", "cpu"))
+                             if name in PROVENANCE_KEYS)
         key = (run.git_revision or "unknown", versions, run.host or "unknown")
         groups.setdefault(key, []).append(run.finished_at or "")
     out = []

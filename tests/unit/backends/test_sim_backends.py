@@ -294,3 +294,13 @@ def test_the_tilt_carries_the_pan_axes_in_both_simulators(registry: Registry,
                 np.testing.assert_allclose(centre, expected_centre, atol=1e-7)
     finally:
         backend.close()
+
+
+def test_each_simulator_says_what_rendered(simulator: Backend) -> None:
+    """Software GL must be visible in a run's provenance: MuJoCo names its GL renderer
+    (llvmpipe here), pybullet its CPU rasterizer."""
+    found = simulator.provenance()
+    if "gl_renderer" in found:
+        assert found["gl_renderer"] and found["gl_vendor"] and found["gl_version"]
+    else:
+        assert "TinyRenderer" in found["renderer"]
