@@ -96,7 +96,7 @@ class ScriptedJob:
     value: int
     sleep_s: float = 0.0
     die: str | None = None
-    attempts: str = ""  # a folder where each attempt leaves a file
+    attempts: str = ""  # a folder where each attempt leaves a file with its worker's pid
 
 
 def run_scripted_job(job: ScriptedJob, reporter: JobReporter) -> JobOutcome:
@@ -104,7 +104,7 @@ def run_scripted_job(job: ScriptedJob, reporter: JobReporter) -> JobOutcome:
     if job.attempts:
         folder = Path(job.attempts)
         index = len(list(folder.glob(f"{job.key}.*")))
-        (folder / f"{job.key}.{index}").touch()
+        (folder / f"{job.key}.{index}").write_text(str(os.getpid()))  # who ran it
     if job.die == "start":
         os._exit(7)
     try:

@@ -53,6 +53,17 @@ def test_deaths_at_any_point_fail_only_their_jobs(seed: int, tmp_path: Path) -> 
     assert {key for key, *_ in progress} <= {job.key for job in jobs}
 
 
+def test_the_workers_are_reused_across_jobs(tmp_path: Path) -> None:
+    """Each worker pays its imports once: 8 jobs on 2 workers run in 2 processes."""
+    jobs = [ScriptedJob(f"job{index}", index, 0.01, None, str(tmp_path)) for index in range(8)]
+    outcomes: list[JobOutcome] = []
+    ProcessPoolExecutor(context=ExecutorContext(workers=2)).run(
+        jobs, run_scripted_job, outcomes.append, lambda *m: None)
+    assert sorted(o.result for o in outcomes) == [2 * job.value for job in jobs]
+    workers = {path.read_text() for path in tmp_path.glob("job*.0")}
+    assert len(workers) == 2, workers
+
+
 def test_an_interrupt_lets_a_running_job_clean_up(tmp_path: Path) -> None:
     """Ctrl-C terminates the workers that run a job; each unwinds its job (a backend
     closes: the iCub's eyes stop) before it exits, instead of dying where it stood."""
