@@ -11,9 +11,7 @@ noisy machine slows both alike, so the ratio holds where the absolute figures do
 Measured, each in a fresh process:
 
 - per training iteration of each controller on planar (clean, and the AEC under tilt
-  and blur): the marginal cost, (train time of a long run - of a short one) / (the
-  difference in iterations), from the ``train_s`` each run stores, so imports, textures
-  and the test phase are left out;
+  and blur): the loop the protocol runs, after a warm-up, best of 3 chunks;
 - a job's fixed cost: the wall time of ``vbench run`` on a 200-iteration AEC job;
 - ``vbench --help``.
 """
@@ -24,7 +22,6 @@ import argparse
 import json
 import os
 import shutil
-import sqlite3
 import subprocess
 import sys
 import tempfile
@@ -41,24 +38,69 @@ seed = 2013
 [textures]
 train = "natural"
 test = "natural-holdout"
-[protocol.train]
-iterations = 1000
-[protocol.test]
-iterations = 1000
 [[controllers]]
-name = "{controller}"
-{perturbation}
+name = "aec"
 """
-TILT = '[[perturbations]]\nname = "tilt"\nparams = { angle = 2.0 }'
-BLUR = '[[perturbations]]\nname = "blur"\nparams = { sigma = 4.0 }'
-#: label -> (controller, perturbation, short and long iterations)
+#: One controller's training loop on planar, as the protocol steps it (render the window
+#: in both eyes, the right one through the insult; act and learn; move the eyes; a new
+#: stimulus every 10 steps), through the registry: the same code runs on both versions.
+ITERATION = """
+import itertools, sys, time
+import vbench
+import numpy as np
+from threadpoolctl import threadpool_limits
+from vbench.api import ControllerContext, PerturbationContext
+from vbench.plugins import default_registry
+from vbench.testing import Viewer
+from vbench.textures import load_texture_set
+from vbench_planar import PlanarBackend
+
+name, insult, warmup, steps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+registry = default_registry()
+natural = load_texture_set(registry, "natural")
+spec = registry.get("controller", name)
+seed = np.random.SeedSequence(0)
+controller = spec.build(spec.validate({}), ControllerContext(np.random.default_rng(seed), seed))
+backend = PlanarBackend()
+insults = []
+if insult:
+    kind, value = insult.split("=")
+    perturbation = registry.get("perturbation", kind)
+    parameter = "sigma" if kind == "blur" else "angle"
+    insults.append(perturbation.build(perturbation.validate({parameter: float(value)}),
+                                      PerturbationContext(backend.camera,
+                                                          np.random.default_rng(seed), seed)))
+eyes = Viewer(backend, controller.observation_size, insults)
+rng = np.random.default_rng(1)
+counter = itertools.count()
+
+def step():
+    i = next(counter)
+    if i % 10 == 0:
+        backend.set_stimulus(natural.textures[int(rng.integers(len(natural)))],
+                             float(rng.uniform(0.5, 2.0)))
+        backend.set_vergence(float(rng.integers(1, 17)))
+    backend.set_vergence(backend.vergence_deg + controller.act(eyes.observe(), i % 10 == 0))
+
+with threadpool_limits(limits=1):
+    for _ in range(warmup):
+        step()
+    best = float("inf")
+    for _ in range(3):
+        started = time.perf_counter()
+        for _ in range(steps):
+            step()
+        best = min(best, (time.perf_counter() - started) / steps)
+print(best * 1e6)
+"""
+#: label -> (controller, insult, warm-up steps, timed steps per chunk)
 ITERATION_CASES = {
-    "aec": ("aec", "", 500, 3000),
-    "aec, tilt 2": ("aec", TILT, 500, 3000),
-    "aec, blur 4": ("aec", BLUR, 500, 3000),
-    "correlation": ("correlation", "", 1000, 6000),
-    "phase": ("phase", "", 1000, 6000),
-    "zdf": ("zdf", "", 1000, 6000),
+    "aec": ("aec", "", 500, 1000),
+    "aec, tilt 2": ("aec", "tilt=2", 500, 1000),
+    "aec, blur 4": ("aec", "blur=4", 500, 1000),
+    "correlation": ("correlation", "", 300, 2000),
+    "phase": ("phase", "", 300, 1000),
+    "zdf": ("zdf", "", 300, 1000),
 }
 
 
@@ -83,30 +125,17 @@ class Version:
         return time.perf_counter() - started
 
 
-def train_seconds(db: Path) -> float:
-    with sqlite3.connect(db) as connection:
-        (timing,) = connection.execute("SELECT timing_json FROM runs").fetchone()
-    return float(json.loads(timing)["train_s"])
-
-
 def per_iteration_us(version: Version, case: str, folder: Path) -> float:
-    controller, perturbation, short, long = ITERATION_CASES[case]
-    scenario = folder / "speed.toml"
-    scenario.write_text(SCENARIO.format(controller=controller, perturbation=perturbation))
-    seconds = []
-    for iterations in (short, long):
-        db = folder / f"{iterations}.db"
-        db.unlink(missing_ok=True)
-        version.vbench("run", str(scenario), "--db", str(db), "--jobs", "1", "--no-progress",
-                       "--set", f"protocol.train.iterations={iterations}",
-                       "--set", "protocol.test.iterations=10", cwd=folder)
-        seconds.append(train_seconds(db))
-    return (seconds[1] - seconds[0]) / (long - short) * 1e6
+    controller, insult, warmup, steps = ITERATION_CASES[case]
+    done = subprocess.run([sys.executable, "-c", ITERATION, controller, insult, str(warmup),
+                           str(steps)], cwd=folder, check=True, capture_output=True,
+                          text=True, env=version.environment())
+    return float(done.stdout.strip().splitlines()[-1])
 
 
 def job_wall_s(version: Version, folder: Path) -> float:
     scenario = folder / "speed.toml"
-    scenario.write_text(SCENARIO.format(controller="aec", perturbation=""))
+    scenario.write_text(SCENARIO)
     db = folder / "job.db"
     db.unlink(missing_ok=True)
     return version.vbench("run", str(scenario), "--db", str(db), "--jobs", "1",
