@@ -5,14 +5,18 @@
 The other revision is checked out into a temporary git worktree and run from there (its
 ``benchmark/`` and ``plugins/`` first on ``PYTHONPATH``, with this environment's
 packages). Both versions are measured in turns (old, new, old, new, ...), each measure
-keeps its best of ``--rounds``, and the table gives both and their ratio: a shared,
-noisy machine slows both alike, so the ratio holds where the absolute figures do not.
+keeps its best of ``--rounds``, and the table gives both and their ratio. Every figure is
+CPU time (the process's user + system seconds), not wall time: on a shared machine a
+process waiting for a core loses wall time but no CPU time, so the figures hold under
+load far better than wall clocks do (what load still costs, in caches, both versions
+pay alike, turn by turn).
 
 Measured, each in a fresh process:
 
 - per training iteration of each controller on planar (clean, and the AEC under tilt
   and blur): the loop the protocol runs, after a warm-up, best of 3 chunks;
-- a job's fixed cost: the wall time of ``vbench run`` on a 200-iteration AEC job;
+- a job's fixed cost: ``vbench run`` of a 200-iteration AEC job (its 1,000-iteration test
+  included);
 - ``vbench --help``.
 """
 
@@ -21,11 +25,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -87,10 +91,10 @@ with threadpool_limits(limits=1):
         step()
     best = float("inf")
     for _ in range(3):
-        started = time.perf_counter()
+        started = time.process_time()
         for _ in range(steps):
             step()
-        best = min(best, (time.perf_counter() - started) / steps)
+        best = min(best, (time.process_time() - started) / steps)
 print(best * 1e6)
 """
 #: label -> (controller, insult, warm-up steps, timed steps per chunk)
@@ -117,12 +121,13 @@ class Version:
         return env
 
     def vbench(self, *args: str, cwd: Path) -> float:
-        """Wall seconds of ``vbench ARGS`` run from this version's code."""
-        started = time.perf_counter()
+        """CPU seconds (user + system) of ``vbench ARGS`` run from this version's code."""
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         subprocess.run([sys.executable, "-m", "vbench", *args], cwd=cwd, check=True,
                        env=self.environment(), stdout=subprocess.DEVNULL,
                        stderr=subprocess.PIPE)
-        return time.perf_counter() - started
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def per_iteration_us(version: Version, case: str, folder: Path) -> float:
@@ -133,7 +138,7 @@ def per_iteration_us(version: Version, case: str, folder: Path) -> float:
     return float(done.stdout.strip().splitlines()[-1])
 
 
-def job_wall_s(version: Version, folder: Path) -> float:
+def job_cpu_s(version: Version, folder: Path) -> float:
     scenario = folder / "speed.toml"
     scenario.write_text(SCENARIO)
     db = folder / "job.db"
@@ -146,8 +151,8 @@ def job_wall_s(version: Version, folder: Path) -> float:
 def measure(version: Version, folder: Path) -> dict[str, float]:
     out = {f"{case} (us/iteration)": per_iteration_us(version, case, folder)
            for case in ITERATION_CASES}
-    out["200-iteration AEC job (s wall)"] = job_wall_s(version, folder)
-    out["vbench --help (s wall)"] = version.vbench("--help", cwd=folder)
+    out["200-iteration AEC job (CPU s)"] = job_cpu_s(version, folder)
+    out["vbench --help (CPU s)"] = version.vbench("--help", cwd=folder)
     return out
 
 
