@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from support import REPO, SCENARIOS
 
@@ -9,6 +11,22 @@ from vbench.api import TextureSet
 from vbench.plugins import Registry, default_registry
 
 __all__ = ["REPO", "SCENARIOS"]
+
+TESTS = Path(__file__).resolve().parent
+#: Folders whose tests run real middleware, a browser or a cluster: each gets a marker,
+#: so plain ``pytest`` leaves them out and ``pytest -m MARKER`` runs them (.ci/run does).
+FOLDER_MARKERS = {"icub": "robot", "ros2": "robot", "site": "browser", "ray": "cluster"}
+
+
+@pytest.hookimpl(tryfirst=True)  # before ``-m`` deselects
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        try:
+            folder = item.path.resolve().relative_to(TESTS).parts[0]
+        except ValueError:  # a test outside tests/ (a plugin's own, run by path)
+            continue
+        if folder in FOLDER_MARKERS:
+            item.add_marker(FOLDER_MARKERS[folder])
 
 
 @pytest.fixture(scope="session")

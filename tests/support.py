@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import signal
 import textwrap
@@ -12,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 
 from vbench import hookimpl
 from vbench.api import ControllerRegistrar, JobOutcome, JobReporter, NoParams
@@ -125,3 +127,12 @@ def catch_sigint() -> None:
     """In a child before exec: take Ctrl-C even if the tests run where SIGINT is ignored (a
     shell starts a background job so, and children inherit the ignoring)."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def require(module: str, extra: str) -> None:
+    """Skip the calling test module (or test) unless ``module`` is installed, naming the
+    extra that brings it. Looked up, not imported: importing mujoco before its plugin
+    chose the GL platform would break its rendering."""
+    if importlib.util.find_spec(module) is None:
+        pytest.skip(f"needs the extra [{extra}]: pip install -e '.[{extra}]'",
+                    allow_module_level=True)

@@ -13,6 +13,7 @@ import itertools
 
 import numpy as np
 import pytest
+from support import require
 from threadpoolctl import threadpool_limits
 
 from vbench.api import Backend, BackendContext, ControllerContext
@@ -58,6 +59,8 @@ def trained(natural):  # type: ignore[no-untyped-def]
 
 @pytest.fixture(params=["planar", "mujoco", "pybullet"])
 def any_backend(request: pytest.FixtureRequest, registry: Registry):  # type: ignore[no-untyped-def]
+    if request.param != "planar":
+        require(request.param, request.param)
     spec = registry.get("backend", request.param)
     seed = np.random.SeedSequence(0)
     built: Backend = spec.factory(spec.validate({}),

@@ -17,11 +17,15 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 import pytest
+from support import require
 
 from vbench.api import Backend, BackendContext, Box, TextureSet
 from vbench.plugins import Registry
 from vbench.testing import Viewer
 from vbench_perturbations import CameraRotation
+
+require("mujoco", "mujoco")
+require("pybullet", "pybullet")
 
 COARSE, FINE = 128, 72
 ROUNDS = 400  # 40 stimuli: texture swaps and depth changes count in the mean

@@ -7,9 +7,13 @@ figures are those of a long training run. A round is 100 env steps.
 
 from __future__ import annotations
 
-import gymnasium as gym
 import numpy as np
 import pytest
+
+pytest.importorskip("gymnasium", reason="needs the extra [gym]: pip install -e '.[gym]'")
+
+
+import gymnasium as gym
 
 import vbench.gym  # noqa: F401 - registers the envs
 

@@ -15,6 +15,10 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+
+pytest.importorskip("ray", reason="needs the extra [ray]: pip install -e '.[ray]'")
+
+
 from support import write_scenario
 
 from vbench.api import ExecutorContext, JobOutcome, NoParams

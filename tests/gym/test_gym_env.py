@@ -8,9 +8,13 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 import pytest
+
+pytest.importorskip("gymnasium", reason="needs the extra [gym]: pip install -e '.[gym]'")
+
+
+import gymnasium as gym
 from gymnasium.error import ResetNeeded
 from gymnasium.utils.env_checker import check_env
 

@@ -5,9 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 import pytest
+
+pytest.importorskip("gymnasium", reason="needs the extra [gym]: pip install -e '.[gym]'")
+
+
+import gymnasium as gym
 
 import vbench.gym  # noqa: F401 - registers the envs
 from vbench.errors import ComponentError

@@ -8,10 +8,14 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
+from support import require
 
 from vbench.execution import run_job
 from vbench.plugins import Registry
 from vbench.scenario import load_scenario
+
+require("gymnasium", "gym")
+require("stable_baselines3", "rl")  # looked up, not imported: torch loads in the test
 
 REPO = Path(__file__).resolve().parents[2]
 TIMESTEPS = 200_000

@@ -21,6 +21,10 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+
+pytest.importorskip("ray", reason="needs the extra [ray]: pip install -e '.[ray]'")
+
+
 from ray_cluster import Cluster, cluster
 from support import write_scenario
 from test_ray_local import snapshot

@@ -10,6 +10,10 @@ import time
 from pathlib import Path
 
 import pytest
+
+pytest.importorskip("ray", reason="needs the extra [ray]: pip install -e '.[ray]'")
+
+
 from support import write_scenario
 
 from vbench.api import ComponentError, ExecutorContext, JobOutcome

@@ -10,12 +10,15 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 from simulators import SIMULATORS, build, simulator_fixture
-from support import measure_shift, ncc
+from support import measure_shift, ncc, require
 
 from vbench.api import Backend, Perturbation, TextureSet
 from vbench.plugins import Registry
 from vbench.testing import Viewer
 from vbench_perturbations import CameraRotation
+
+require("mujoco", "mujoco")
+require("pybullet", "pybullet")
 
 DEPTHS = (0.5, 1.0, 2.0)
 OFFSETS_DEG = (-1.0, 0.0, 1.0)

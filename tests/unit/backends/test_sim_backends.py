@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 from simulators import SIMULATORS, build, simulator_fixture
+from support import require
 
 from vbench.api import Backend, Box, ComponentError, Texture, TextureSet
 from vbench.plugins import Registry
@@ -18,6 +19,9 @@ from vbench_mujoco import MujocoParams, gl
 from vbench_mujoco.backend import import_mujoco
 from vbench_pybullet import PybulletParams
 from vbench_pybullet.backend import import_pybullet, mip_chain
+
+require("mujoco", "mujoco")
+require("pybullet", "pybullet")
 
 # a GL render of a sub-box may round a pixel differently from the whole image's
 GL_ROUNDING = 2.0 / 255.0

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 from simulators import SIMULATORS, build
-from support import measure_shift, write_scenario
+from support import measure_shift, require, write_scenario
 
 from vbench.api import Backend, BackendContext, ComponentError, GazeHit, Scene, TextureSet
 from vbench.execution import run_job
@@ -22,6 +22,9 @@ from vbench.scenario import load_scenario
 from vbench.testing import ConformanceError, check_backend, component, noise_texture
 from vbench_mujoco import MujocoParams
 from vbench_pybullet import PybulletBackend, PybulletParams
+
+require("mujoco", "mujoco")
+require("pybullet", "pybullet")
 
 BACKGROUND_M = 2.5
 SIZES = {"plane": [0.3, 0.25], "box": [0.3, 0.25, 0.2], "sphere": [0.3]}
