@@ -25,9 +25,7 @@ from vbench.api import (
 )
 from vbench_policy.layout import Observation, observe
 from vbench_policy.params import PolicyParams
-
-#: The largest relative vergence change of a continuous policy, deg (the env's).
-MAX_ACTION_DEG = 8.0
+from vbench_policy.safe_load import MAX_ACTION_DEG, load_weights_only
 
 Policy = Callable[[Observation, bool], Any]
 
@@ -83,8 +81,7 @@ class PolicyController(Controller):
 
     def _load(self) -> Policy:
         p = self.params
-        self._policy = (_sb3(p.sb3_model, p.sb3_algorithm, self.rng) if p.sb3_model
-                        else _function(p.function))
+        self._policy = _sb3(p, self.rng) if p.sb3_model else _function(p.function)
         return self._policy
 
 
@@ -103,8 +100,10 @@ def _function(reference: str) -> Policy:
     return policy
 
 
-def _sb3(path: str, algorithm: str, rng: np.random.Generator) -> Policy:
-    """A saved model's ``predict``; its sampling in training seeded from ``rng``."""
+def _sb3(params: PolicyParams, rng: np.random.Generator) -> Policy:
+    """A saved model's ``predict``; its sampling in training seeded from ``rng``. Weights
+    only unless ``trust_code`` (then SB3's loader, which unpickles the file)."""
+    path, algorithm = str(params.sb3_model), params.sb3_algorithm
     try:
         sb3 = importlib.import_module("stable_baselines3")
         torch = importlib.import_module("torch")
@@ -117,10 +116,13 @@ def _sb3(path: str, algorithm: str, rng: np.random.Generator) -> Policy:
     if not Path(path).is_file():
         raise ComponentError(f"policy: sb3_model: no such file: {path} (train one first, "
                              f"e.g. with examples/ppo_vergence.py)")
-    try:
-        model = cls.load(path, device="cpu")
-    except (OSError, ValueError, KeyError) as exc:
-        raise ComponentError(f"policy: cannot load {path} as {algorithm}: {exc}") from None
+    if params.trust_code:
+        try:
+            model = cls.load(path, device="cpu")
+        except (OSError, ValueError, KeyError) as exc:
+            raise ComponentError(f"policy: cannot load {path} as {algorithm}: {exc}") from None
+    else:
+        model = load_weights_only(path, params, cls)
 
     def policy(observation: Observation, deterministic: bool) -> Any:
         if deterministic:
