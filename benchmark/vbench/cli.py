@@ -20,7 +20,10 @@ from vbench.commands import (
     plugins_command,
     results_command,
     run_command,
+    scenarios_command,
+    submit_command,
     validate_command,
+    verify_command,
 )
 from vbench.errors import Interrupted, VbenchError
 from vbench.plugins import add_commands, default_registry
@@ -36,7 +39,9 @@ def build_cli() -> click.Group:
 
     for command in (run_command.run, validate_command.validate, plugins_command.plugins,
                     results_command.results, leaderboard_command.leaderboard,
-                    landscape_command.landscape, new_plugin_command.new_plugin):
+                    landscape_command.landscape, new_plugin_command.new_plugin,
+                    scenarios_command.scenarios, submit_command.submit,
+                    verify_command.verify_record):
         cli.add_command(command)
     add_commands(default_registry(), cli)
     return cli

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from pydantic import Field, ValidationError
 
+from vbench import catalog
 from vbench.errors import ScenarioError
 from vbench.plugins import Registry
 from vbench.scenario import Scenario, load_scenario, read_toml
@@ -23,10 +24,12 @@ from vbench.validation import describe_errors
 
 
 class SuiteHeader(StrictModel):
-    """``[suite]``: scenario files, relative to the suite file, run in this order."""
+    """``[suite]``: scenario files, relative to the suite file, or shipped scenarios by
+    name, run in this order."""
 
     description: str = ""
-    scenarios: list[str] = Field(min_length=1, description="scenario files, in order")
+    scenarios: list[str] = Field(min_length=1, description="scenario files or shipped "
+                                                           "names, in order")
 
 
 class SuiteDocument(StrictModel):
@@ -43,10 +46,11 @@ class PlannedScenario:
 
 
 def scenario_files(arguments: Sequence[str | Path]) -> list[Path]:
-    """The scenario files the arguments name, suite files expanded (in order, once each)."""
+    """The scenario files the arguments name (paths, or shipped names), suite files
+    expanded (in order, once each)."""
     out: list[Path] = []
     for argument in arguments:
-        for path in _expand(Path(argument), ()):
+        for path in _expand(catalog.locate(argument).path, ()):
             if path.resolve() not in {p.resolve() for p in out}:
                 out.append(path)
     return out
@@ -65,7 +69,7 @@ def _expand(path: Path, seen: tuple[Path, ...]) -> list[Path]:
         raise ScenarioError("\n".join(f"{path}: {line}" for line in lines)) from None
     files = []
     for name in suite.suite.scenarios:
-        files += _expand(path.parent / name, (*seen, path.resolve()))
+        files += _expand(catalog.member(path, name), (*seen, path.resolve()))
     return files
 
 

@@ -7,6 +7,8 @@ from typing import Any
 
 import click
 
+from vbench.catalog import locate
+
 DEFAULT_DB = "results/vbench.db"
 
 db_option = click.option(
@@ -19,3 +21,11 @@ def set_option(function: Callable[..., Any]) -> Callable[..., Any]:
         "--set", "overrides", multiple=True, metavar="KEY=VALUE",
         help="Override a scenario key, e.g. --set protocol.train.iterations=2000 "
              "(repeatable; VALUE is TOML, else a string).")(function)
+
+
+def announce_located(arguments: tuple[str, ...]) -> None:
+    """Tell which file each scenario argument names where a shipped name is involved."""
+    for argument in arguments:
+        note = locate(argument).note
+        if note:
+            click.echo(note, err=True)

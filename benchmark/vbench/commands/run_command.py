@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 from rich.console import Console
 
-from vbench.commands.options import db_option, set_option
+from vbench.commands.options import announce_located, db_option, set_option
 from vbench.dotted import parse_assignment
 from vbench.errors import Interrupted, RunFailed, StorageError
 from vbench.plugins import default_registry
@@ -32,9 +32,11 @@ from vbench.suite import scenario_files as expand_files
 def run(scenario_files: tuple[str, ...], overrides: tuple[str, ...], workers: int,
         executor: str | None, executor_params: tuple[str, ...], db: str,
         progress: bool) -> int:
-    """Run SCENARIO_FILES (scenario or suite files), one after another: every condition x
-    controller x seed; finished jobs are skipped. --set applies to every file."""
+    """Run SCENARIO_FILES (scenario or suite files, or shipped scenarios by name: `vbench
+    scenarios` lists them), one after another: every condition x controller x seed;
+    finished jobs are skipped. --set applies to every file."""
     registry = default_registry()
+    announce_located(scenario_files)
     files = expand_files(scenario_files)
     planned = plan(files, registry, overrides, Path(db).parent / "artifacts")
     name = executor or ("serial" if workers == 1 else "process")

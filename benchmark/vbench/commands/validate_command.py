@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from vbench.commands.options import db_option, set_option
+from vbench.commands.options import announce_located, db_option, set_option
 from vbench.plugins import default_registry
 from vbench.suite import plan, scenario_files
 
@@ -16,11 +16,13 @@ from vbench.suite import plan, scenario_files
 @set_option
 @db_option
 def validate(files: tuple[str, ...], overrides: tuple[str, ...], db: str) -> int:
-    """Validate FILES (schema, plugins, parameters, start files) and list their jobs.
+    """Validate FILES (paths, or shipped names: schema, plugins, parameters, start files)
+    and list their jobs.
 
     --db says where the results would go: a start file an earlier scenario of the same
     command would store there is taken as coming."""
     registry = default_registry()
+    announce_located(files)
     for item in plan(scenario_files(files), registry, overrides, Path(db).parent / "artifacts"):
         scenario = item.scenario
         jobs = scenario.jobs()

@@ -1,0 +1,45 @@
+"""``vbench verify``: re-run a sample of a record's seeds and compare every metric."""
+
+from __future__ import annotations
+
+import click
+
+from vbench.errors import RunFailed
+from vbench.plugins import default_registry
+from vbench.submission import read_submission, write_submission
+from vbench.submit import who
+from vbench.verify import stamp, verify
+
+
+@click.command("verify")
+@click.argument("record_file", type=click.Path(dir_okay=False))
+@click.option("--seeds", "seeds", type=click.IntRange(min=1), default=1, show_default=True,
+              help="How many of the record's seeds to re-run (drawn from its digest).")
+@click.option("--jobs", "-j", "workers", type=click.IntRange(min=1), default=1,
+              show_default=True, help="Worker processes.")
+@click.option("--by", "by", default=None, help="Who verifies (default: user@host).")
+@click.option("--stamp/--no-stamp", "write_stamp", default=True,
+              help="Add the verification to the record file when it matches.")
+def verify_record(record_file: str, seeds: int, workers: int, by: str | None,
+                  write_stamp: bool) -> int:
+    """Re-run seeds of RECORD_FILE and compare every stored metric bit for bit.
+
+    Exit 0: verified; 1: a metric differs (each diff is printed); 2: not a record, or a
+    plugin or version it needs is not installed."""
+    record = read_submission(record_file)
+    outcome = verify(record, default_registry(), seeds, workers)
+    for line in outcome.failures:
+        click.echo(f"failed: {line}", err=True)
+    for diff in outcome.diffs:
+        click.echo(f"mismatch: {diff.line()}", err=True)
+    scope = (f"seed(s) {', '.join(map(str, outcome.seeds))} of {len(record.seed_indices())}: "
+             f"{outcome.runs} run(s)")
+    if not outcome.verified:
+        raise RunFailed(f"{record_file}: NOT verified: {len(outcome.diffs)} metric(s) differ"
+                        + (f", {len(outcome.failures)} failure(s)" if outcome.failures else "")
+                        + f" ({scope})")
+    if write_stamp:
+        write_submission(stamp(record, outcome, by or who()), record_file)
+    click.echo(f"{record_file}: verified: {scope}, every metric bit for bit"
+               + (" (stamped into the record)" if write_stamp else ""))
+    return 0
