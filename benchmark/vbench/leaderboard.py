@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import csv
 import io
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 
 from vbench.grouping import group_runs, natural_key
@@ -62,13 +62,20 @@ def checkpoint_values(store: ResultStore, run: RunRow) -> dict[str, float]:
 def build_rows(store: ResultStore, scenarios: Iterable[str] | None = None) -> list[Row]:
     """Aggregate the finished runs of the given scenarios (all if None)."""
     wanted = set(scenarios) if scenarios else None
+    return rows_of([run for run in store.runs(status="finished")
+                    if wanted is None or run.scenario in wanted],
+                   lambda run: checkpoint_values(store, run))
+
+
+def rows_of(finished: Iterable[RunRow],
+            checkpoints: Callable[[RunRow], dict[str, float]]) -> list[Row]:
+    """Aggregate finished runs; ``checkpoints`` gives a run's AME at the checkpoints (a
+    submitted run holds them among its metrics)."""
     rows = []
-    for scenario, condition, controller, runs in group_runs(
-            run for run in store.runs(status="finished")
-            if wanted is None or run.scenario in wanted):
+    for scenario, condition, controller, runs in group_runs(finished):
         row = Row(scenario, condition, controller, runs[0].backend,
                   sorted(r.seed_index for r in runs))
-        per_run = [dict(r.metrics, **checkpoint_values(store, r)) for r in runs]
+        per_run = [dict(r.metrics, **checkpoints(r)) for r in runs]
         for name in (*[f"ame_{c // 1000}k" for c in CHECKPOINTS], *COLUMNS):
             row.cells[name] = bootstrap_mean([m.get(name, float("nan")) for m in per_run])
         for name in {key for m in per_run for key in m if key.startswith(LEARNED_PREFIX)}:

@@ -195,8 +195,15 @@ class Figure:
     caption: str
 
 
+def _mark(row: RowRecord) -> str:
+    if not row.mark:
+        return ""
+    kind = "verified" if row.mark.startswith("verified") else "unverified"
+    return f' <span class="mark {kind}">{e(row.mark)}</span>'
+
+
 def _row_head(row: RowRecord) -> str:
-    return (f'<th scope="row">{e(row.condition)}</th><td>{e(row.controller)}</td>'
+    return (f'<th scope="row">{e(row.condition)}</th><td>{e(row.controller)}{_mark(row)}</td>'
             f'<td data-sort="{len(row.runs)}">{len(row.runs)}</td>')
 
 

@@ -47,6 +47,7 @@ class RowRecord:
     trained: bool
     cells: dict[str, Estimate]
     runs: tuple[RunScores, ...]
+    mark: str = ""  # a submitted record's: "verified by ... on ..." or "unverified ..."
 
     def value(self, column: str) -> Estimate | None:
         cell = self.cells.get(column)
@@ -142,8 +143,10 @@ def _provenance(runs: Iterable[RunRow]) -> tuple[Provenance, ...]:
     return tuple(out)
 
 
-def scenario_record(name: str, rows: Sequence[Row], runs: Sequence[RunRow]) -> ScenarioRecord:
-    """The record of a scenario from its leaderboard rows and its finished runs."""
+def scenario_record(name: str, rows: Sequence[Row], runs: Sequence[RunRow],
+                    marks: dict[tuple[str, str], str] | None = None) -> ScenarioRecord:
+    """The record of a scenario from its leaderboard rows and its finished runs; ``marks``
+    labels the rows of submitted records by (condition, controller)."""
     members = {(condition, controller): group
                for _, condition, controller, group in group_runs(runs)}
     records = []
@@ -162,7 +165,8 @@ def scenario_record(name: str, rows: Sequence[Row], runs: Sequence[RunRow]) -> S
             runs=tuple(RunScores(run.seed_index, {
                 key: float(value) for key, value in sorted(run.metrics.items())
                 if not key.startswith(LEARNED_PREFIX) and isinstance(value, int | float)})
-                for run in sorted(group, key=lambda r: r.seed_index))))
+                for run in sorted(group, key=lambda r: r.seed_index)),
+            mark=(marks or {}).get((row.condition, row.controller), "")))
     return ScenarioRecord(name, _description(runs), tuple(table_columns(rows)),
                           tuple(records), _provenance(runs))
 
@@ -212,7 +216,7 @@ def read_record(path: Path) -> ScenarioRecord:
         cells={name: _estimate(cell) for name, cell in row["cells"].items()},
         runs=tuple(RunScores(run["seed"], {key: nan if value is None else value
                                            for key, value in run["metrics"].items()})
-                   for run in row["runs"]))
+                   for run in row["runs"]), mark=row.get("mark", ""))
         for row in body["rows"])
     return ScenarioRecord(body["scenario"], body["description"], tuple(body["columns"]), rows,
                           tuple(Provenance(**entry) for entry in body["provenance"]))
