@@ -164,8 +164,9 @@ def _validate_document(raw: dict[str, Any], source: str, where: str) -> Scenario
 
 
 def _name_from(source: str) -> str:
-    stem = Path(source).stem
-    return re.sub(r"[^A-Za-z0-9_.+=,-]", "-", stem) or "scenario"
+    """The file's stem as a safe folder name (``...toml`` gives ``scenario``, not ``..``)."""
+    stem = re.sub(r"[^A-Za-z0-9_.+=,-]", "-", Path(source).stem)
+    return re.sub(r"^[^A-Za-z0-9]+", "", stem) or "scenario"
 
 
 # --- conditions and sweeps -------------------------------------------------------------

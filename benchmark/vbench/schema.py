@@ -10,7 +10,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.+=,-]*$"
+from vbench.folder_names import NAME_PATTERN, FolderName
+
+__all__ = ["NAME_PATTERN"]
 
 
 class StrictModel(BaseModel):
@@ -64,7 +66,7 @@ class PerturbationConfig(ComponentConfig):
 class ControllerConfig(ComponentConfig):
     """A controller to score; ``label`` tells two of the same plugin apart."""
 
-    label: str | None = Field(None, pattern=NAME_PATTERN)
+    label: FolderName | None = None
     seeds: int | None = Field(None, ge=1, le=10_000,
                               description="runs per condition of this controller (default: "
                                           "the scenario's seeds), e.g. fewer for a baseline "
@@ -170,7 +172,7 @@ class ProtocolConfig(StrictModel):
 
 
 class ScenarioHeader(StrictModel):
-    name: str | None = Field(None, pattern=NAME_PATTERN)
+    name: FolderName | None = None
     description: str = ""
     seeds: int = Field(1, ge=1, le=10_000, description="runs per condition and controller")
     seed: int = Field(0, ge=0, description="entropy of the scenario's SeedSequence")

@@ -16,9 +16,10 @@ import json
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from vbench.errors import VbenchError
+from vbench.folder_names import FolderName
 from vbench.jobs import canonical_json
 
 FORMAT: Literal["vbench-submission"] = "vbench-submission"
@@ -33,7 +34,7 @@ class _Strict(BaseModel):
 class ScenarioDocument(_Strict):
     """The scenario file the runs were made from, as text, and its SHA-256."""
 
-    name: str = Field(description="the scenario's name")
+    name: FolderName = Field(description="the scenario's name")
     file: str = Field(description="where the file was when submitted")
     document: str = Field(description="the scenario file's text (TOML)")
     sha256: str = Field(pattern=r"^[0-9a-f]{64}$", description="SHA-256 of the document")
@@ -76,9 +77,10 @@ class FileHash(_Strict):
 class SubmittedRun(_Strict):
     """One seed of one condition and controller: its job and its metrics."""
 
-    job_key: str
-    condition: str
-    controller: str
+    job_key: str = Field(pattern=r"^[0-9a-f]{20}$")
+    condition: str = Field(pattern=r"^[^/\\.][^/\\]*$",
+                           description="the condition's id (a folder: no / or leading .)")
+    controller: FolderName
     seed_index: int = Field(ge=0)
     config: dict[str, Any] = Field(description="the job's canonical configuration")
     metrics: dict[str, float | None] = Field(description="every stored metric (null: NaN)")
@@ -114,6 +116,14 @@ class SubmissionRecord(_Strict):
     provenance: MachineProvenance
     runs: list[SubmittedRun] = Field(min_length=1)
     verifications: list[Verification] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> SubmissionRecord:
+        for index, run in enumerate(self.runs):
+            if run.config.get("scenario") != self.scenario.name:
+                raise ValueError(f"runs.{index}.config.scenario is not scenario.name "
+                                 f"({self.scenario.name!r})")
+        return self
 
     def digest(self) -> str:
         """SHA-256 of the canonical JSON of everything but the verifications."""

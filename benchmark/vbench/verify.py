@@ -148,9 +148,21 @@ def _compare(entry: SubmittedRun, metrics: dict[str, float]) -> list[MetricDiff]
     return diffs
 
 
+def trusting_runs(record: SubmissionRecord) -> list[str]:
+    """The runs whose controller would run code from a file (``trust_code = true``)."""
+    return [f"{run.condition} / {run.controller} / seed {run.seed_index}"
+            for run in record.runs
+            if run.config["controller"].get("params", {}).get("trust_code") is True]
+
+
 def verify(record: SubmissionRecord, registry: Registry, seeds: int,
-           workers: int) -> Outcome:
+           workers: int, trust_code: bool = False) -> Outcome:
     """Re-run the drawn seeds' runs and compare every metric bit for bit."""
+    trusting = trusting_runs(record)
+    if trusting and not trust_code:
+        raise VbenchError(f"the record's runs {', '.join(trusting[:3])} load a model with "
+                          f"trust_code = true (unpickling runs the file's code); pass "
+                          f"--trust-code only if you trust the submitter's files")
     problems = check_plugins(record, registry)
     if problems:
         raise VbenchError("cannot verify here: " + "; ".join(problems))

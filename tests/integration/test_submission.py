@@ -85,6 +85,14 @@ def test_what_cannot_be_verified_exits_2(submitted: Path, tmp_path: Path,
     other = tmp_path / "other.json"
     other.write_text('{"format": "something-else"}')
     assert main(["verify", str(other)]) == 2
+    body = json.loads(submitted.read_text())
+    body["scenario"]["name"] = "../escape"
+    for run in body["runs"]:
+        run["config"]["scenario"] = "../escape"
+    climbing = _copy(submitted, tmp_path / "climbing.json",
+                     {"scenario": body["scenario"], "runs": body["runs"]})
+    assert main(["verify", str(climbing)]) == 2
+    assert "scenario.name: Value error, '../escape' climbs out" in capsys.readouterr().err
 
 
 def test_the_site_marks_verified_and_unverified_records(submitted: Path,

@@ -20,14 +20,17 @@ from vbench.verify import stamp, verify
 @click.option("--by", "by", default=None, help="Who verifies (default: user@host).")
 @click.option("--stamp/--no-stamp", "write_stamp", default=True,
               help="Add the verification to the record file when it matches.")
+@click.option("--trust-code", is_flag=True,
+              help="Re-run runs whose model loads with trust_code = true (it unpickles the "
+                   "submitter's file: runs its code).")
 def verify_record(record_file: str, seeds: int, workers: int, by: str | None,
-                  write_stamp: bool) -> int:
+                  write_stamp: bool, trust_code: bool) -> int:
     """Re-run seeds of RECORD_FILE and compare every stored metric bit for bit.
 
     Exit 0: verified; 1: a metric differs (each diff is printed); 2: not a record, or a
     plugin or version it needs is not installed."""
     record = read_submission(record_file)
-    outcome = verify(record, default_registry(), seeds, workers)
+    outcome = verify(record, default_registry(), seeds, workers, trust_code)
     for line in outcome.failures:
         click.echo(f"failed: {line}", err=True)
     for diff in outcome.diffs:
