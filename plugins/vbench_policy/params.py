@@ -29,12 +29,13 @@ class PolicyParams(Params):
                                                     "the job then, not the validation)")
     sb3_algorithm: str = Field("PPO", pattern=r"^[A-Z][A-Za-z0-9]*$",
                                description="the stable_baselines3 class that saved it")
+    # both added after runs were published: left out of a job's key while at their default
     sb3_policy: str | None = Field(
-        None, pattern=r"^[A-Z][A-Za-z0-9]*$",
+        None, pattern=r"^[A-Z][A-Za-z0-9]*$", exclude_if=lambda value: value is None,
         description="the algorithm's policy the weights are loaded into (default: MlpPolicy "
                     "for the stereo observation, MultiInputPolicy for multiscale)")
     trust_code: bool = Field(
-        False, description="load sb3_model with Stable-Baselines3's own loader, which "
+        False, exclude_if=lambda value: value is False, description="load sb3_model with Stable-Baselines3's own loader, which "
                            "unpickles the file's fields and so runs any code in them: only "
                            "for a file you trust (default: the weights only, no unpickling)")
     observation: Literal["stereo", "multiscale"] = Field(
