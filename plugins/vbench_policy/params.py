@@ -35,9 +35,10 @@ class PolicyParams(Params):
         description="the algorithm's policy the weights are loaded into (default: MlpPolicy "
                     "for the stereo observation, MultiInputPolicy for multiscale)")
     trust_code: bool = Field(
-        False, exclude_if=lambda value: value is False, description="load sb3_model with Stable-Baselines3's own loader, which "
-                           "unpickles the file's fields and so runs any code in them: only "
-                           "for a file you trust (default: the weights only, no unpickling)")
+        False, exclude_if=lambda value: value is False,
+        description="load sb3_model with Stable-Baselines3's own loader, which unpickles the "
+                    "file's fields and so runs any code in them: only for a file you trust "
+                    "(default: the weights only, no unpickling)")
     observation: Literal["stereo", "multiscale"] = Field(
         "stereo", description="the env's observation layout")
     window: int = Field(128, ge=1, le=240, description="the (coarse) central window, px")

@@ -6,6 +6,7 @@ import click
 
 from vbench.errors import RunFailed
 from vbench.plugins import default_registry
+from vbench.runner import git_revision
 from vbench.submission import read_submission, write_submission
 from vbench.submit import who
 from vbench.verify import stamp, verify
@@ -30,6 +31,10 @@ def verify_record(record_file: str, seeds: int, workers: int, by: str | None,
     Exit 0: verified; 1: a metric differs (each diff is printed); 2: not a record, or a
     plugin or version it needs is not installed."""
     record = read_submission(record_file)
+    here = git_revision()
+    if record.vbench.git_revision and here and here != record.vbench.git_revision:
+        click.echo(f"note: the record was made at revision {record.vbench.git_revision}, this "
+                   f"vbench is at {here}", err=True)
     outcome = verify(record, default_registry(), seeds, workers, trust_code)
     for line in outcome.failures:
         click.echo(f"failed: {line}", err=True)
