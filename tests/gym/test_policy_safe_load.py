@@ -58,6 +58,14 @@ def _poisoned(saved: Path, folder: Path, marker: Path) -> Path:
     return out
 
 
+def _with_member(saved: Path, target: Path, member: str, payload: bytes) -> Path:
+    """A copy of ``saved`` with ``member`` replaced by ``payload``."""
+    with zipfile.ZipFile(saved) as source, zipfile.ZipFile(target, "w") as out:
+        for item in source.namelist():
+            out.writestr(item, payload if item == member else source.read(item))
+    return target
+
+
 def _controller(registry: Registry, **params: Any) -> Any:
     spec = registry.get("controller", "policy")
     return spec.factory(spec.validate({**LAYOUT, **params}),
@@ -98,3 +106,14 @@ def test_weights_that_do_not_fit_the_layout_say_so(registry: Registry, saved: Pa
     controller = _controller(registry, sb3_model=str(saved), window=128)
     with pytest.raises(ComponentError, match=r"do not fit a MlpPolicy.*window 128"):
         controller.act(_frame(0), True)
+
+
+def test_pickled_weights_are_refused_and_never_run(registry: Registry, saved: Path,
+                                                   tmp_path: Path) -> None:
+    marker = tmp_path / "pwned-by-weights"
+    poisoned = _with_member(saved, tmp_path / "weights.zip", "policy.pth",
+                            pickle.dumps(_WritesFile(marker), protocol=2))
+    controller = _controller(registry, sb3_model=str(poisoned))
+    with pytest.raises(ComponentError, match=r"policy.pth is not plain weights"):
+        controller.act(_frame(0), True)
+    assert not marker.exists()

@@ -95,8 +95,9 @@ def test_what_cannot_be_verified_exits_2(submitted: Path, tmp_path: Path,
     assert "scenario.name: Value error, '../escape' climbs out" in capsys.readouterr().err
 
 
-def test_the_site_marks_verified_and_unverified_records(submitted: Path,
-                                                        tmp_path: Path) -> None:
+def test_the_site_marks_verified_and_unverified_records(
+        submitted: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)  # no results/vbench.db here: the records alone
     folder = tmp_path / "records"
     folder.mkdir()
     verified = _copy(submitted, folder / "verified.json")
