@@ -66,8 +66,8 @@ def _document(name: str, runs: list[RunRow]) -> ScenarioDocument:
     files = sorted({run.scenario_file for run in runs if run.scenario_file})
     candidates = [Path(file) for file in files]
     shipped = catalog.shipped_path(name)
-    if shipped is not None:
-        candidates.append(shipped)
+    if shipped is not None and shipped.name in {Path(file).name for file in files}:
+        candidates.append(shipped)  # e.g. run as scenarios/NAME.toml from a checkout
     for path in candidates:
         if path.is_file():
             data = path.read_bytes()

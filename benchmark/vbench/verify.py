@@ -169,6 +169,9 @@ def verify(record: SubmissionRecord, registry: Registry, seeds: int,
     chosen = drawn_seeds(record, seeds)
     entries = [entry for entry in record.runs if entry.seed_index in chosen]
     outcome = Outcome(chosen, len(entries))
+    if sha256_bytes(record.scenario.document.encode("utf-8")) != record.scenario.sha256:
+        outcome.failures.append("scenario.document: its SHA-256 is not scenario.sha256 (the "
+                                "document was changed)")
     jobs = {}
     for entry in entries:
         job = _job(entry, registry)
