@@ -62,8 +62,9 @@ class MachineProvenance(_Strict):
     numerics: str = Field(description="the numeric kernels' pin (vbench.numerics)")
     python: str
     libraries: dict[str, str] = Field(description="numpy, numba and the others runs record")
-    gl_renderer: str | None = Field(None, description="OpenGL renderer, where a backend "
-                                                      "renders with GL (mujoco)")
+    gl_renderer: str | None = Field(None, description="what rendered the images, as the "
+                                                      "backend recorded it (mujoco: the GL "
+                                                      "vendor, renderer and version)")
     host: str | None = None
 
 

@@ -12,7 +12,6 @@ from pathlib import Path
 from vbench import catalog, startfiles
 from vbench.errors import VbenchError
 from vbench.execution import RECORDED_DISTRIBUTIONS
-from vbench.gl_info import gl_renderer
 from vbench.leaderboard import checkpoint_values
 from vbench.plugins import Kind, Registry
 from vbench.restore import stored_job
@@ -27,9 +26,6 @@ from vbench.submission import (
     SubmittedRun,
     sha256_bytes,
 )
-
-#: Backends that render with OpenGL: their records name the renderer.
-GL_BACKENDS = ("mujoco",)
 
 
 def now() -> str:
@@ -124,6 +120,15 @@ def _plugins(runs: list[RunRow], registry: Registry) -> list[PluginVersion]:
     return out
 
 
+def _renderer(versions: dict[str, str]) -> str | None:
+    """What rendered a run's images, as its backend recorded it (mujoco: the GL context's
+    vendor, renderer and version; pybullet: TinyRenderer); None where nothing did."""
+    if "gl_renderer" in versions:
+        return (f"{versions.get('gl_vendor', '?')} {versions['gl_renderer']} "
+                f"({versions.get('gl_version', '?')})")
+    return versions.get("renderer")
+
+
 def _provenance(runs: list[RunRow]) -> MachineProvenance:
     first = runs[0].versions
     for key in ("cpu", "numerics"):
@@ -132,7 +137,8 @@ def _provenance(runs: list[RunRow]) -> MachineProvenance:
             listed = ", ".join(sorted(str(value) for value in values))
             raise VbenchError(f"the runs were made under several {key} ({listed}); submit "
                               f"the runs of one machine")
-    gl = (gl_renderer() if any(run.backend in GL_BACKENDS for run in runs) else None)
+    renderers = {renderer for run in runs if (renderer := _renderer(run.versions))}
+    gl = ", ".join(sorted(renderers)) or None
     return MachineProvenance(
         cpu=first.get("cpu", "unknown"), numerics=first.get("numerics", "unknown"),
         python=first.get("python", "unknown"),
