@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from vbench.errors import RunFailed
+from vbench.numerics import numerics_label
 from vbench.plugins import default_registry
 from vbench.runner import git_revision
 from vbench.submission import read_submission, write_submission
@@ -35,6 +36,10 @@ def verify_record(record_file: str, seeds: int, workers: int, by: str | None,
     if record.vbench.git_revision and here and here != record.vbench.git_revision:
         click.echo(f"note: the record was made at revision {record.vbench.git_revision}, this "
                    f"vbench is at {here}", err=True)
+    if numerics_label() != record.provenance.numerics:
+        click.echo(f"note: the record's kernels were '{record.provenance.numerics}', this "
+                   f"machine's are '{numerics_label()}': the bits may differ for that alone "
+                   f"(docs/reproduction.md, machines and reruns)", err=True)
     outcome = verify(record, default_registry(), seeds, workers, trust_code)
     for line in outcome.failures:
         click.echo(f"failed: {line}", err=True)
