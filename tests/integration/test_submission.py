@@ -3,6 +3,7 @@ what is not a record (or needs a plugin not here) exits 2, and the site marks bo
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from pathlib import Path
 
@@ -115,3 +116,17 @@ def test_the_site_marks_verified_and_unverified_records(
     assert 'class="mark verified">verified by referee on' in page
     assert 'class="mark unverified">unverified: submitted by someone' in page
     assert SubmissionRecord.model_validate(json.loads(verified.read_text())).verified_by()
+
+
+def test_a_record_of_gl_runs_names_the_renderer(tmp_path: Path,
+                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    if importlib.util.find_spec("mujoco") is None:  # not imported: the plugin picks EGL
+        pytest.skip("needs the extra 'mujoco'")
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "smoke", "--set", "backend.name=mujoco", "--set",
+                 "protocol.train.iterations=200", "--set", "protocol.test.iterations=100",
+                 "--no-progress"]) == 0
+    assert main(["submit", "--out", "gl.json"]) == 0
+    record = read_submission(tmp_path / "gl.json")
+    assert record.provenance.gl_renderer  # vendor, renderer and version of the GL context
+    assert {p.name for p in record.plugins} >= {"mujoco", "classic", "textures"}
