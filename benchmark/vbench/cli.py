@@ -35,6 +35,12 @@ COMMANDS = {
                              "What stored controllers make of frames at known offsets."),
     "new-plugin": LazyCommand("vbench.commands.new_plugin_command:new_plugin",
                               "Write a pip-installable plugin skeleton with its test."),
+    "scenarios": LazyCommand("vbench.commands.scenarios_command:scenarios",
+                             "The shipped scenarios (jobs, core-hours); copy one to start."),
+    "submit": LazyCommand("vbench.commands.submit_command:submit",
+                          "Write a scenario's runs as a record anyone can verify."),
+    "verify": LazyCommand("vbench.commands.verify_command:verify_record",
+                          "Re-run a record's seeds and compare every metric bit for bit."),
 }
 
 
