@@ -18,6 +18,7 @@ from pydantic import Field
 
 from vbench.api import ComponentError, NoParams, Params, Texture, TextureSet, TextureSetContext
 from vbench.imaging import central_square, to_gray
+from vbench_textures.decoded import decoded
 
 #: The four flower images added to the 20 campus images to make the paper's 24.
 FLOWER_IMAGES = ("flowers1.png", "flowers2.png", "flowers3.png", "flowers8.png")
@@ -40,8 +41,8 @@ def _mvtb_images() -> Path:
     return Path(str(root))
 
 
-def load_texture(path: Path, name: str | None = None) -> Texture:
-    """Read one image file as a square gray float32 texture."""
+def decode_texture(path: Path) -> np.ndarray:
+    """One image file as the central square of its gray levels (float32)."""
     try:
         with Image.open(path) as image:
             pixels = np.asarray(image.convert("RGB"))
@@ -49,7 +50,12 @@ def load_texture(path: Path, name: str | None = None) -> Texture:
         raise ComponentError(f"texture file not found: {path}") from exc
     except (UnidentifiedImageError, OSError) as exc:
         raise ComponentError(f"cannot read texture image {path}: {exc}") from exc
-    square = np.ascontiguousarray(central_square(to_gray(pixels)))
+    return np.ascontiguousarray(central_square(to_gray(pixels)))
+
+
+def load_texture(path: Path, name: str | None = None) -> Texture:
+    """Read one image file as a square gray float32 texture (decoded once per machine)."""
+    square = decoded(path, decode_texture)
     square.setflags(write=False)
     return Texture(name=name or path.stem, pixels=square)
 

@@ -71,3 +71,37 @@ def test_tiny_and_flat_images_are_refused_by_name(tmp_path: Path, registry: Regi
         tmp_path / "tiny.png")
     with pytest.raises(ComponentError, match=r"tiny\.png: 2 px on a side, smaller than"):
         load_texture_set(registry, f"folder:{tmp_path}")
+
+
+def test_decoded_textures_are_kept_and_read_back_bit_for_bit(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from vbench_textures import decoded
+    from vbench_textures.sets import decode_texture, load_texture
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    image = tmp_path / "noise.png"
+    rng = np.random.default_rng(0)
+    Image.fromarray(rng.integers(0, 256, (200, 260, 3), dtype=np.uint8)).save(image)
+    first = load_texture(image).pixels
+    (kept,) = decoded.cache_folder().glob("*.npy")
+    second = load_texture(image).pixels
+    assert second.dtype == np.float32 and np.array_equal(first, second)
+    assert np.array_equal(second, decode_texture(image))
+    kept.write_bytes(b"not an array")  # a damaged entry is decoded again
+    assert np.array_equal(load_texture(image).pixels, first)
+    Image.fromarray(rng.integers(0, 256, (200, 260, 3), dtype=np.uint8)).save(image)
+    assert not np.array_equal(load_texture(image).pixels, first)  # other bytes, other entry
+    assert len(list(decoded.cache_folder().glob("*.npy"))) == 2
+
+
+def test_an_unwritable_cache_only_costs_the_decoding(tmp_path: Path,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    from vbench_textures.sets import load_texture
+
+    blocker = tmp_path / "cache"
+    blocker.write_text("a file where the cache folder would be")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
+    image = tmp_path / "noise.png"
+    Image.fromarray(np.random.default_rng(1).integers(0, 256, (150, 150), dtype=np.uint8)
+                    ).save(image)
+    assert load_texture(image).pixels.shape == (150, 150)
