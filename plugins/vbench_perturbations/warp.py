@@ -25,10 +25,12 @@ def _far(x: float) -> float:
 
 
 @numba.njit(cache=True, fastmath=True, inline="always")
-def _row(source: np.ndarray, r: int, c: int, x0: float, x1: float, x2: float,
-         x3: float) -> float:
-    value: float = (x0 * source[r, c] + x1 * source[r, c + 1] + x2 * source[r, c + 2]
-                    + x3 * source[r, c + 3])
+def _row(texels: np.ndarray, at: int, x0: float, x1: float, x2: float, x3: float) -> float:
+    """The four taps of a row from flat offset ``at`` (unsigned: numba then skips its
+    negative-index wrapping), weighted."""
+    one = numba.uint64(1)
+    value: float = (x0 * texels[at] + x1 * texels[at + one] + x2 * texels[at + 2 * one]
+                    + x3 * texels[at + 3 * one])
     return value
 
 
@@ -51,6 +53,8 @@ def warp_cubic(source: np.ndarray, sx0: int, sy0: int, out: np.ndarray, ox0: int
     height, width = source.shape
     framed = np.full((height + 2 * PAD, width + 2 * PAD), fill, dtype=np.float32)
     framed[PAD:PAD + height, PAD:PAD + width] = source
+    texels = framed.ravel()
+    stride = numba.uint64(width + 2 * PAD)
     xs = np.empty(cols)
     ys = np.empty(cols)
     for i in range(rows):
@@ -68,7 +72,8 @@ def warp_cubic(source: np.ndarray, sx0: int, sy0: int, out: np.ndarray, ox0: int
             c = min(max(int(xf) - 1, -PAD), width) + PAD
             r = min(max(int(yf) - 1, -PAD), height) + PAD
             x0, x1, x2, x3 = _far(1.0 + fx), _near(fx), _near(1.0 - fx), _far(2.0 - fx)
-            out[i, j] = (_far(1.0 + fy) * _row(framed, r, c, x0, x1, x2, x3)
-                         + _near(fy) * _row(framed, r + 1, c, x0, x1, x2, x3)
-                         + _near(1.0 - fy) * _row(framed, r + 2, c, x0, x1, x2, x3)
-                         + _far(2.0 - fy) * _row(framed, r + 3, c, x0, x1, x2, x3))
+            at = numba.uint64(r) * stride + numba.uint64(c)
+            out[i, j] = (_far(1.0 + fy) * _row(texels, at, x0, x1, x2, x3)
+                         + _near(fy) * _row(texels, at + stride, x0, x1, x2, x3)
+                         + _near(1.0 - fy) * _row(texels, at + 2 * stride, x0, x1, x2, x3)
+                         + _far(2.0 - fy) * _row(texels, at + 3 * stride, x0, x1, x2, x3))

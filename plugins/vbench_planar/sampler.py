@@ -8,7 +8,9 @@ zeroes what lies beyond it.
 For eyes that turn about the vertical axis only and a fronto-parallel plane, the
 texel column ``s`` and the homogeneous scale depend on the pixel column alone, so
 :func:`render_separable` computes them once per column and does no division per
-pixel. :func:`render_general` handles any homography.
+pixel; inside the texture it reads the texels by unsigned offsets, which spares numba's
+negative-index checks (a quarter of its time). :func:`render_general` handles any
+homography.
 """
 
 from __future__ import annotations
@@ -68,6 +70,8 @@ def render_separable(out: np.ndarray, image_to_texel: np.ndarray, x0: int, y0: i
     rows, cols = out.shape
     last_row = level.shape[0] - 1
     last_col = level.shape[1] - 1
+    width = level.shape[1]
+    texels = level.ravel()  # a view: row-major and contiguous
     col0 = np.empty(cols, np.int64)
     col_frac = np.empty(cols, np.float32)
     col_s = np.empty(cols, np.float64)
@@ -92,14 +96,15 @@ def render_separable(out: np.ndarray, image_to_texel: np.ndarray, x0: int, y0: i
         for j in range(cols):
             t = row_base[j] + row_step[j] * v
             if col_inside[j] and 0.0 <= t < last_row:
-                c0 = col0[j]
                 t0 = int(t)
                 ft = np.float32(t - t0)
                 fs = col_frac[j]
-                a = level[t0, c0]
-                b = level[t0, c0 + 1]
-                c = level[t0 + 1, c0]
-                d = level[t0 + 1, c0 + 1]
+                # unsigned: both are inside, and numba then skips negative-index wrapping
+                at = numba.uint64(t0 * width + col0[j])
+                a = texels[at]
+                b = texels[at + numba.uint64(1)]
+                c = texels[at + numba.uint64(width)]
+                d = texels[at + numba.uint64(width + 1)]
                 top = a + fs * (b - a)
                 bottom = c + fs * (d - c)
                 out[i, j] = top + ft * (bottom - top)
