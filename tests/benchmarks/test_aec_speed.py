@@ -52,9 +52,11 @@ def training_loop(backend: Backend, natural, warmup: int):  # type: ignore[no-un
 
 
 @pytest.fixture
-def trained(natural):  # type: ignore[no-untyped-def]
-    """An AEC after 2,000 training iterations on planar, its eyes, and a step function."""
-    return training_loop(PlanarBackend(), natural, 2000)
+def trained(natural, request: pytest.FixtureRequest):  # type: ignore[no-untyped-def]
+    """An AEC after 2,000 training iterations on planar (50 when the benchmarks are
+    disabled and each runs once, as a test), its eyes, and a step function."""
+    disabled = request.config.getoption("benchmark_disable")
+    return training_loop(PlanarBackend(), natural, 50 if disabled else 2000)
 
 
 @pytest.fixture(params=["planar", "mujoco", "pybullet"])
@@ -77,7 +79,7 @@ def test_training_iteration(benchmark, trained) -> None:  # type: ignore[no-unty
 
 @pytest.mark.benchmark(group="aec-loop-backends")
 def test_training_iteration_per_backend(benchmark, any_backend, natural) -> None:  # type: ignore[no-untyped-def]
-    _, _, step = training_loop(any_backend, natural, 500)
+    _, _, step = training_loop(any_backend, natural, 20 if benchmark.disabled else 500)
     benchmark.pedantic(step, rounds=1000, warmup_rounds=50)
 
 

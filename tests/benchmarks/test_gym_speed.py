@@ -17,6 +17,8 @@ import gymnasium as gym
 
 import vbench.gym  # noqa: F401 - registers the envs
 
+pytestmark = pytest.mark.slow
+
 STEPS = 100
 #: Steps that show each of the 24 training textures at least once (seed 0).
 WARM_UP = 1500

@@ -28,6 +28,8 @@ from vbench.plugins import default_registry
 from vbench.scenario import load_scenario
 from vbench_ray import RayExecutor, RayParams
 
+pytestmark = pytest.mark.cluster
+
 SCENARIO = """
 [scenario]
 name = "ray-speed"

@@ -42,6 +42,7 @@ print(json.dumps(found))
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not numerics.pinned_variables(),
                     reason="the pinned kernels are those of an x86-64 CPU with AVX2 and FMA")
 def test_every_numba_kernel_avoids_avx512_and_estimates(tmp_path: Path) -> None:

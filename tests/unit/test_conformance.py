@@ -40,7 +40,9 @@ def test_every_kind_has_built_ins() -> None:
                                                 "texture_set", "executor"}
 
 
-@pytest.mark.parametrize("spec", BUILT_IN, ids=[f"{s.kind}:{s.name}" for s in BUILT_IN])
+@pytest.mark.parametrize("spec", [
+    pytest.param(s, marks=pytest.mark.cluster) if s.name == "ray" else s for s in BUILT_IN],
+    ids=[f"{s.kind}:{s.name}" for s in BUILT_IN])  # ray starts a local cluster: -m cluster
 def test_a_built_in_component_conforms(spec: ComponentSpec, image_folder: Path) -> None:
     params = {"path": str(image_folder)} if spec.name == "folder" else None
     report = check_component(spec, params=params)
