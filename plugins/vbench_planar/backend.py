@@ -189,11 +189,12 @@ class PlanarBackend(Backend):
             r1 = (0.0, 1.0 / f, -cy / f)
             r2 = (-s / f, 0.0, s * cx / f + c)
             a0, a1 = -(offset - eye_x) / d, -offset / d
-            inverse = np.array([[(r0[k] + a0 * r2[k]) / step for k in range(3)],
-                                [(r1[k] + a1 * r2[k]) / step for k in range(3)],
-                                [r2[k] / d for k in range(3)]])
-            inverse /= inverse[2, 2]
-            separable = inverse[0, 1] == 0.0 and inverse[2, 1] == 0.0
+            entries = (*((r0[k] + a0 * r2[k]) / step for k in range(3)),
+                       *((r1[k] + a1 * r2[k]) / step for k in range(3)),
+                       *(r2[k] / d for k in range(3)))
+            last = entries[8]  # normalised in floats: each step the eyes move, so per render
+            inverse = np.array([value / last for value in entries]).reshape(3, 3)
+            separable = bool(inverse[0, 1] == 0.0 and inverse[2, 1] == 0.0)
             cached = (inverse, separable)
             self._image_to_texel[eye] = cached
         return cached
