@@ -22,7 +22,7 @@ INTERRUPTED = 130
 #: The core's commands, imported only when run (``vbench --help`` imports none of them).
 COMMANDS = {
     "run": LazyCommand("vbench.commands.run_command:run",
-                       "Run scenario or suite files; finished jobs are skipped."),
+                       "Run scenarios or suites, by file or shipped name; resumes."),
     "validate": LazyCommand("vbench.commands.validate_command:validate",
                             "Check scenario files without running them; list their jobs."),
     "plugins": LazyCommand("vbench.commands.plugins_command:plugins",
