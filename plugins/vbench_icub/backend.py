@@ -11,7 +11,6 @@ port; no further motion) when the head or a camera falls silent.
 from __future__ import annotations
 
 import itertools
-import math
 import os
 import sys
 import time
@@ -19,7 +18,14 @@ from typing import Any
 
 import numpy as np
 
-from vbench.api import Backend, BackendContext, Box, CameraModel, ComponentError, Eye, Texture
+from vbench.api import BackendContext, CameraModel, ComponentError, Texture
+from vbench.eye_safety import (
+    Watchdog,
+    capped_target,
+    motion_timeout_s,
+    overlap_limits,
+)
+from vbench.robot_backend import RobotBackend
 from vbench_icub import stimulus, yarp_env
 from vbench_icub.cameras_client import StereoCameras
 from vbench_icub.head import Head
@@ -35,7 +41,7 @@ from vbench_icub.providers import (
 _instances = itertools.count()  # local port names stay unique within a process
 
 
-class IcubBackend(Backend):
+class IcubBackend(RobotBackend):
     """An iCub's head and eyes over YARP (``vbench icub sim`` simulates one)."""
 
     def __init__(self, params: IcubParams) -> None:
@@ -46,11 +52,10 @@ class IcubBackend(Backend):
         self._head: Head | None = None
         self._cameras: StereoCameras | None = None
         self._stimulus: StimulusProvider | None = None
-        self._failure: str | None = None
+        self._watchdog = Watchdog("icub", "vergence joint", self._stop_vergence)
         self._frames: tuple[np.ndarray, np.ndarray] | None = None
         self._frames_after = 0.0
         self._shown: stimulus.Shown | None = None
-        self._moving = False  # a command was sent and its motion not seen done
         self._server_checked = time.monotonic()
         #: this client's ports are named under it
         self.local_prefix = local = f"{p.local_prefix.rstrip('/')}/{os.getpid()}-{next(_instances)}"
@@ -79,13 +84,8 @@ class IcubBackend(Backend):
 
     def _safe_limits(self, head: Head) -> tuple[float, float]:
         p = self.params
-        low, high = head.limits(p.vergence_joint)
-        safe = (max(low, p.vergence_min_deg), min(high, p.vergence_max_deg))
-        if not safe[0] < safe[1]:
-            raise ComponentError(f"head {head.port}: its vergence limits ({low}, {high}) and "
-                                 f"vbench's ({p.vergence_min_deg}, {p.vergence_max_deg}) do "
-                                 f"not overlap")
-        return safe
+        return overlap_limits(head.limits(p.vergence_joint),
+                              (p.vergence_min_deg, p.vergence_max_deg), f"head {head.port}")
 
     def _prepare_head(self, head: Head) -> None:
         """Eye joints at a capped speed; version and tilt moved to where they are held."""
@@ -112,12 +112,12 @@ class IcubBackend(Backend):
         return PortStimulus(self._yarp, p.stimulus_port, local, p.timeout_s)
 
     def _motion_timeout(self, distance_deg: float) -> float:
-        return distance_deg / self.params.speed_deg_s * 1.5 + self.params.timeout_s
+        return motion_timeout_s(distance_deg, self.params.speed_deg_s, self.params.timeout_s)
 
     # --- the Backend contract --------------------------------------------------------
 
     def set_stimulus(self, texture: Texture, depth_m: float) -> None:
-        self._check_alive()
+        self._watchdog.check_alive()
         if depth_m <= 0:
             raise ComponentError(f"icub: stimulus depth must be positive, got {depth_m}")
         assert self._stimulus is not None
@@ -125,7 +125,7 @@ class IcubBackend(Backend):
             self._check_name_server()
             shown = self._stimulus.show(texture, depth_m)
         except ComponentError as exc:
-            self._fail(str(exc))
+            self._watchdog.fail(str(exc))
         self._shown = shown
         self._frames = None
         self._frames_after = max(self._frames_after, float(self._yarp.now()))
@@ -148,21 +148,18 @@ class IcubBackend(Backend):
         return f"{contact.getHost()}:{contact.getPort()}"
 
     def set_vergence(self, vergence_deg: float) -> float:
-        self._check_alive()
+        self._watchdog.check_alive()
         assert self._head is not None
         p = self.params
-        low, high = self.vergence_limits
-        wanted = float(vergence_deg) if math.isfinite(vergence_deg) else self._vergence
-        # one step at most, then the limits, which win (a robot may start out of range)
-        step = min(max(wanted, self._vergence - p.max_step_deg), self._vergence + p.max_step_deg)
-        target = min(max(step, low), high)
+        target = capped_target(vergence_deg, self._vergence, p.max_step_deg,
+                               self.vergence_limits)
         try:
-            self._moving = True
+            self._watchdog.moving = True
             self._head.move(p.vergence_joint, target)
             if p.wait == "motion_done":
                 done = self._head.wait_motion_done(
                     p.vergence_joint, self._motion_timeout(abs(target - self._vergence)))
-                self._moving = False
+                self._watchdog.moving = False
             else:
                 done = float(self._yarp.now())
             if p.settle_s > 0:
@@ -171,11 +168,11 @@ class IcubBackend(Backend):
             self._frames_after = max(done, self._frames_after)
             self._frames = self._take_pair()  # by then a reading after `done` is in, too
             self._vergence = self._head.wait_encoder_after(p.vergence_joint, done, p.timeout_s)
-            self._moving = False
+            self._watchdog.moving = False
         except ComponentError as exc:
-            self._fail(str(exc))
+            self._watchdog.fail(str(exc))
         except BaseException:  # Ctrl-C (KeyboardInterrupt), or anything else: stop the eyes
-            self._halt()
+            self._watchdog.halt()
             raise
         return self._vergence
 
@@ -184,59 +181,16 @@ class IcubBackend(Backend):
         p = self.params
         return self._cameras.pair_after(self._frames_after, p.stamp_tolerance_s, p.timeout_s)
 
-    @property
-    def vergence_deg(self) -> float:
-        return self._vergence
-
-    @property
-    def depth_m(self) -> float:
-        if self._shown is None:
-            raise ComponentError("icub: no stimulus shown yet")
-        return self._shown.depth_m
-
-    def render(self, eye: Eye, box: Box) -> np.ndarray:
-        self._check_alive()
-        if self._frames is None:
-            try:
-                self._frames = self._take_pair()
-            except ComponentError as exc:
-                self._fail(str(exc))
-        assert self._frames is not None
-        image = self._frames[0 if eye == "left" else 1]
-        sensor = self.camera.sensor
-        if sensor.contains(box):
-            return np.ascontiguousarray(image[box.y0:box.y1, box.x0:box.x1])
-        out = np.zeros(box.shape, dtype=np.float32)
-        x0, y0 = max(box.x0, 0), max(box.y0, 0)
-        x1, y1 = min(box.x1, sensor.width), min(box.y1, sensor.height)
-        if x1 > x0 and y1 > y0:
-            out[y0 - box.y0:y1 - box.y0, x0 - box.x0:x1 - box.x0] = image[y0:y1, x0:x1]
-        return out
-
     # --- watchdog and shutdown -------------------------------------------------------
 
-    def _fail(self, message: str) -> None:
-        self._failure = message
-        self._halt()
-        raise ComponentError(f"icub: {message}; the backend stopped (no further motion)")
-
-    def _halt(self) -> None:
-        """Stop a motion under way where it is (a stop, not a new target); never raises."""
-        if self._moving and self._head is not None:
-            self._moving = False
-            try:
-                self._head.stop(self.params.vergence_joint)
-            except ComponentError as exc:
-                print(f"icub: could not stop the vergence joint ({exc})", file=sys.stderr,
-                      flush=True)
-
-    def _check_alive(self) -> None:
-        if self._failure is not None:
-            raise ComponentError(f"icub: stopped earlier ({self._failure}); no further motion")
+    def _stop_vergence(self) -> None:
+        """The board's stop (not a new target): the joint stays where it is."""
+        if self._head is not None:
+            self._head.stop(self.params.vergence_joint)
 
     def close(self) -> None:
         """Stop a motion under way; close every port and the control board (safe twice)."""
-        self._halt()
+        self._watchdog.halt()
         if self._cameras is not None:
             self._cameras.close()
             self._cameras = None

@@ -6,6 +6,7 @@ import contextlib
 import ctypes
 import signal
 import subprocess
+import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -61,3 +62,17 @@ def wait_until(ready: Callable[[], bool], child: Child, what: str, timeout_s: fl
             raise RuntimeError(f"{child.name}: no {what} after {timeout_s:.0f} s; the end of "
                                f"{child.log}:\n{child.tail()}")
         time.sleep(0.05)
+
+
+def watch(children: list[Child], stop: threading.Event, say: Callable[[str], None]) -> int:
+    """Wait for a signal; report (once) a child that exits meanwhile. 0 if none did."""
+    failed = False
+    while not stop.wait(0.2):
+        for child in children:
+            code = child.exited()
+            if code is not None and not child.reported:
+                child.reported = failed = True
+                say(f"{child.name} (pid {child.pid}) exited with code {code}; the end of "
+                    f"{child.log}:\n{child.tail()}")
+    say("stopping")
+    return 1 if failed else 0

@@ -28,7 +28,7 @@ from vbench.api import VbenchError
 from vbench_icub import stimulus, yarp_env
 from vbench_icub.head import Head
 from vbench_icub.network import LOCAL_HOSTS, configured_server
-from vbench_icub.processes import Child, wait_until
+from vbench_icub.processes import Child, wait_until, watch
 
 HEAD_CONFIG = Path(__file__).resolve().parent / "config" / "head.ini"
 JOINTS = 6
@@ -75,7 +75,7 @@ def run(options: SimOptions, say: Callable[[str], None]) -> int:
         children.append(_start_head(yarp, options, prefix, env, logs, say))
         children.append(_start_cameras(yarp, options, env, logs, say))
         print("ready", flush=True)
-        code = _watch(children, stop, say)
+        code = watch(children, stop, say)
     except RuntimeError as exc:
         raise SimError(str(exc)) from None
     finally:
@@ -151,17 +151,3 @@ def _start_cameras(yarp: Any, options: SimOptions, env: dict[str, str], logs: Pa
     wait_until(lambda: all(yarp.Network.exists(port, True) for port in ports), child,
                f"ports {', '.join(ports)}", options.startup_timeout_s)
     return child
-
-
-def _watch(children: list[Child], stop: threading.Event, say: Callable[[str], None]) -> int:
-    """Wait for a signal; report (once) a child that exits meanwhile. 0 if none did."""
-    failed = False
-    while not stop.wait(0.2):
-        for child in children:
-            code = child.exited()
-            if code is not None and not child.reported:
-                child.reported = failed = True
-                say(f"{child.name} (pid {child.pid}) exited with code {code}; the end of "
-                    f"{child.log}:\n{child.tail()}")
-    say("stopping")
-    return 1 if failed else 0
