@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import os
+import shutil
 import signal
+import subprocess
+import sys
 import textwrap
 import time
 from collections.abc import Callable
@@ -125,3 +128,42 @@ def catch_sigint() -> None:
     """In a child before exec: take Ctrl-C even if the tests run where SIGINT is ignored (a
     shell starts a background job so, and children inherit the ignoring)."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+AEC_CONTROL_STATE = REPO / "results" / "artifacts" / "control" / "default" / "aec" / "seed0" \
+    / "controller_state"
+AEC_TRAINING = """
+[scenario]
+name = "robot_aec"
+seeds = 1
+seed = 2013
+
+[protocol.train]
+iterations = 6000
+
+[protocol.test]
+enabled = false
+
+[[controllers]]
+name = "aec"
+"""
+
+
+def aec_start_state(tmp_path: Path) -> tuple[Path, str]:
+    """A folder holding seed0/controller_state for the robot scenarios' AEC, and where it came
+    from: the control scenario's learned state if this checkout has it, else 6,000
+    iterations of training on planar here (a fresh clone, CI)."""
+    states = tmp_path / "states"
+    (states / "seed0").mkdir(parents=True)
+    if AEC_CONTROL_STATE.is_file():
+        shutil.copy(AEC_CONTROL_STATE, states / "seed0" / "controller_state")
+        return states, "the control scenario's learned state (seed 0)"
+    db = tmp_path / "train" / "r.db"
+    scenario = write_scenario(tmp_path, AEC_TRAINING, "train.toml")
+    result = subprocess.run([sys.executable, "-m", "vbench", "run", str(scenario), "--db",
+                             str(db), "--no-progress"], capture_output=True, text=True,
+                            timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    trained = db.parent / "artifacts" / "robot_aec" / "default" / "aec" / "seed0"
+    shutil.copy(trained / "controller_state", states / "seed0" / "controller_state")
+    return states, "6,000 iterations of training on planar (no control state here)"

@@ -9,60 +9,23 @@ training run here (a fresh clone, CI).
 
 from __future__ import annotations
 
-import shutil
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 from icub_rig import Sim, YarpNetwork, vbench
-from support import REPO, SCENARIOS, write_scenario
+from support import SCENARIOS, aec_start_state
 
 from vbench.results import ResultStore
 
 TEST_ITERATIONS = 400
 TOLERANCE_DEG = 0.05
-CONTROL_STATE = REPO / "results" / "artifacts" / "control" / "default" / "aec" / "seed0" \
-    / "controller_state"
-TRAINING = """
-[scenario]
-name = "icub_aec"
-seeds = 1
-seed = 2013
-
-[protocol.train]
-iterations = 6000
-
-[protocol.test]
-enabled = false
-
-[[controllers]]
-name = "aec"
-"""
-
-
-def _aec_state(tmp_path: Path) -> tuple[Path, str]:
-    """A folder holding seed0/controller_state, and where it came from."""
-    states = tmp_path / "states"
-    (states / "seed0").mkdir(parents=True)
-    if CONTROL_STATE.is_file():
-        shutil.copy(CONTROL_STATE, states / "seed0" / "controller_state")
-        return states, "the control scenario's learned state (seed 0)"
-    db = tmp_path / "train" / "r.db"
-    scenario = write_scenario(tmp_path, TRAINING, "train.toml")
-    result = subprocess.run([sys.executable, "-m", "vbench", "run", str(scenario), "--db",
-                             str(db), "--no-progress"], capture_output=True, text=True,
-                            timeout=300)
-    assert result.returncode == 0, result.stdout + result.stderr
-    trained = db.parent / "artifacts" / "icub_aec" / "default" / "aec" / "seed0"
-    shutil.copy(trained / "controller_state", states / "seed0" / "controller_state")
-    return states, "6,000 iterations of training on planar (no control state here)"
 
 
 def test_the_icub_sim_scenario_matches_the_planar_backend_within_005_deg(
         shared_sim: Sim, yarp_network: YarpNetwork, tmp_path: Path) -> None:
-    states, origin = _aec_state(tmp_path)
+    states, origin = aec_start_state(tmp_path)
     db = tmp_path / "r.db"
     started = time.monotonic()
     result = subprocess.run(yarp_network.netns.argv(vbench(
