@@ -36,7 +36,7 @@ LEFT_TOPIC, RIGHT_TOPIC = "/stereo/left/image_raw", "/stereo/right/image_raw"
 JOINT_STATES = "/joint_states"
 JOINTS = ("left_eye_pan_joint", "right_eye_pan_joint")
 STIMULUS_TOPIC = "/vbench/stimulus"
-DEFAULT_DOMAIN = 42
+DEFAULT_DOMAIN = 42  # 0-101: their ports stay below Linux's ephemeral range
 
 
 @dataclass(frozen=True)
@@ -50,7 +50,7 @@ class SimOptions:
     speed_deg_s: float = 100.0
     rate_hz: float = 250.0
     encoding: str = "rgb8"
-    discovery_s: float = 2.0
+    discovery_s: float = 3.0
     startup_timeout_s: float = 60.0
 
     def __post_init__(self) -> None:
@@ -82,16 +82,13 @@ def run(options: SimOptions, say: Callable[[str], None]) -> int:
     try:
         say(f"ROS domain {options.domain_id}, discovery on localhost only; logs in {logs}")
         _refuse_a_second_head(watcher, options)
+        # both at once (the cameras' start-up, a JIT compilation, is the longer)
         children.append(_start(
             "controller", [sys.executable, "-m", "vbench_ros2.sim_controller", "--domain-id",
                            str(options.domain_id), "--joints", ",".join(JOINTS), "--speed",
                            str(options.speed_deg_s), "--rate", str(options.rate_hz)],
             env, logs, f"joints {', '.join(JOINTS)} on {JOINT_STATES}, commands on "
                        f"{', '.join(COMMAND_TOPICS.values())}"))
-        wait_until(lambda: watcher.count_publishers(JOINT_STATES) > 0
-                   and all(watcher.count_subscribers(topic) > 0
-                           for topic in COMMAND_TOPICS.values()),
-                   children[-1], f"topics {JOINT_STATES}, commands", options.startup_timeout_s)
         children.append(_start(
             "cameras", [sys.executable, "-m", "vbench_ros2.sim_cameras", "--domain-id",
                         str(options.domain_id), "--backend", options.backend,
@@ -99,11 +96,16 @@ def run(options: SimOptions, say: Callable[[str], None]) -> int:
                         str(options.fps), "--encoding", options.encoding],
             env, logs, f"{options.backend} rendering {LEFT_TOPIC}, {RIGHT_TOPIC} "
                        f"({options.encoding}); stimulus {STIMULUS_TOPIC}/*"))
+        wait_until(lambda: watcher.count_publishers(JOINT_STATES) > 0
+                   and all(watcher.count_subscribers(topic) > 0
+                           for topic in COMMAND_TOPICS.values()),
+                   children[0], f"topics {JOINT_STATES}, commands", options.startup_timeout_s)
         wait_until(lambda: all(watcher.count_publishers(topic) > 0
                                for topic in (LEFT_TOPIC, RIGHT_TOPIC))
                    and watcher.count_subscribers(f"{STIMULUS_TOPIC}/{REQUEST}") > 0,
                    children[-1], f"topics {LEFT_TOPIC}, {RIGHT_TOPIC}",
                    options.startup_timeout_s)
+        _refuse_a_second_head(watcher, options, own=1, wait_s=0.0)  # one that came meanwhile
         print("ready", flush=True)
         code = watch(children, stop, say)
     except RuntimeError as exc:
@@ -119,19 +121,23 @@ def run(options: SimOptions, say: Callable[[str], None]) -> int:
     return code
 
 
-def _refuse_a_second_head(watcher: Any, options: SimOptions) -> None:
-    """RuntimeError if the domain already has the head's topics (after discovery)."""
-    deadline = time.monotonic() + options.discovery_s
+def _refuse_a_second_head(watcher: Any, options: SimOptions, own: int = 0,
+                          wait_s: float | None = None) -> None:
+    """RuntimeError if the domain has the head's topics from others than its ``own``
+    publishers (one each once started), looked at for ``wait_s`` (discovery's time)."""
+    deadline = time.monotonic() + (options.discovery_s if wait_s is None else wait_s)
     topics = (JOINT_STATES, LEFT_TOPIC, RIGHT_TOPIC)
-    while time.monotonic() < deadline:
-        taken = {topic: watcher.count_publishers(topic) for topic in topics}
-        taken = {topic: count for topic, count in taken.items() if count}
+    while True:
+        taken = {topic: watcher.count_publishers(topic) - own for topic in topics}
+        taken = {topic: count for topic, count in taken.items() if count > 0}
         if taken:
             named = ", ".join(f"{topic} ({count} publisher{'s' * (count > 1)})"
                               for topic, count in taken.items())
             raise RuntimeError(f"another head already runs on ROS domain "
                                f"{options.domain_id}: {named}; stop it or pick another "
                                f"--domain-id")
+        if time.monotonic() >= deadline:
+            return
         time.sleep(0.1)
 
 
