@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
-from support import REPO, SCENARIOS
+from support import REPO, SCENARIOS, aec_start_state
 
 from vbench.api import TextureSet
 from vbench.plugins import Registry, default_registry
@@ -28,3 +30,10 @@ def holdout(registry: Registry) -> TextureSet:
     from vbench.textures import load_texture_set
 
     return load_texture_set(registry, "natural-holdout")
+
+
+@pytest.fixture(scope="session")
+def aec_states(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """The robot scenarios' AEC start state (trained once a session when there is no
+    control state): a folder holding seed0/controller_state, and where it came from."""
+    return aec_start_state(tmp_path_factory.mktemp("aec-start"))

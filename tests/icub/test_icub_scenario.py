@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 from icub_rig import Sim, YarpNetwork, vbench
-from support import SCENARIOS, aec_start_state
+from support import SCENARIOS
 
 from vbench.results import ResultStore
 
@@ -24,8 +24,9 @@ TOLERANCE_DEG = 0.05
 
 
 def test_the_icub_sim_scenario_matches_the_planar_backend_within_005_deg(
-        shared_sim: Sim, yarp_network: YarpNetwork, tmp_path: Path) -> None:
-    states, origin = aec_start_state(tmp_path)
+        shared_sim: Sim, yarp_network: YarpNetwork, tmp_path: Path,
+        aec_states: tuple[Path, str]) -> None:
+    states, origin = aec_states
     db = tmp_path / "r.db"
     started = time.monotonic()
     result = subprocess.run(yarp_network.netns.argv(vbench(

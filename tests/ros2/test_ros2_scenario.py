@@ -19,7 +19,7 @@ import pytest
 pytest.importorskip("rclpy", reason="needs the [ros2] extra: pip install 'vbench[ros2]'")
 
 from ros2_rig import HeadSim
-from support import SCENARIOS, aec_start_state
+from support import SCENARIOS
 
 from vbench.results import ResultStore
 
@@ -28,8 +28,9 @@ TOLERANCE_DEG = 0.05
 
 
 def test_the_ros2_sim_scenario_matches_the_planar_backend_within_005_deg(
-        shared_sim: HeadSim, tmp_path: Path) -> None:
-    states, origin = aec_start_state(tmp_path)
+        shared_sim: HeadSim, tmp_path: Path,
+        aec_states: tuple[Path, str]) -> None:
+    states, origin = aec_states
     db = tmp_path / "r.db"
     started = time.monotonic()
     result = subprocess.run([
