@@ -167,3 +167,52 @@ def aec_start_state(tmp_path: Path) -> tuple[Path, str]:
     trained = db.parent / "artifacts" / "robot_aec" / "default" / "aec" / "seed0"
     shutil.copy(trained / "controller_state", states / "seed0" / "controller_state")
     return states, "6,000 iterations of training on planar (no control state here)"
+
+
+def runs_by_status(db: Path, scenario: str) -> dict[str, list[Any]]:
+    """The runs of ``scenario`` in ``db`` by status (``finished`` and ``failed`` always)."""
+    from vbench.results import ResultStore
+
+    with ResultStore(db) as store:
+        out: dict[str, list[Any]] = {"finished": [], "failed": []}
+        for run in store.runs(scenario=scenario):
+            out.setdefault(run.status, []).append(run)
+        return out
+
+
+def images_follow_the_vergence(backend: Any, texture: Any) -> None:
+    """At the target a robot backend's eyes' centres agree; 2 deg off they do not."""
+    backend.set_stimulus(texture, 1.0)
+    box = backend.camera.central_box(64, 64)
+
+    def mismatch(vergence: float) -> float:
+        backend.set_vergence(vergence)
+        return float(np.abs(backend.render("left", box) - backend.render("right", box)).mean())
+
+    target = backend.target_vergence_deg()
+    assert mismatch(target) < 0.5 * mismatch(target + 2.0)
+
+
+def robot_matches_planar(db: Path, scenario: str, via: str, label: str, iterations: int,
+                         tolerance_deg: float) -> None:
+    """A robot scenario's AEC and correlation jobs through condition ``via`` (``label``:
+    the middleware's name) have test medians within ``tolerance_deg`` of ``direct``'s."""
+    from vbench.results import ResultStore
+
+    with ResultStore(db) as store:
+        runs = {(run.condition, run.controller): run for run in store.runs(scenario=scenario)}
+        errors = {key: store.series(run.id, "test/error") for key, run in runs.items()}
+    assert set(runs) == {(c, k) for c in (via, "direct") for k in ("aec", "correlation")}
+    assert all(run.status == "finished" for run in runs.values())
+    for controller in ("aec", "correlation"):
+        robot, direct = runs[via, controller], runs["direct", controller]
+        through, plain = robot.metrics["test_median"], direct.metrics["test_median"]
+        assert robot.duration_s is not None and direct.duration_s is not None
+        print(f"{controller}: test median {through:.4f} deg through {label}, {plain:.4f} deg "
+              f"on planar (difference {through - plain:+.4f}); "
+              f"{iterations / robot.duration_s:.1f} iterations/s through {label} "
+              f"({robot.duration_s:.1f} s), {iterations / direct.duration_s:.0f} directly")
+        apart = np.abs(errors[via, controller] - errors["direct", controller])
+        print(f"  per iteration: the errors differ by {float(apart.max()):.4f} deg at most, "
+              f"{float(np.mean(apart > 1e-3)):.0%} of iterations by more than 0.001 deg")
+        assert abs(through - plain) <= tolerance_deg, (controller, through, plain)

@@ -146,7 +146,8 @@ class HeadLink:
             if count > 1:
                 raise ComponentError(f"{count} publishers on {topic} ({self.describe()}): "
                                      f"another head (a second sim?) runs on this domain; "
-                                     f"its messages would be mixed in")
+                                     f"its messages would be mixed in (a head killed a "
+                                     f"moment ago stays until its lease ends, ~20 s)")
             if count == 0:
                 raise ComponentError(f"no publisher on {topic} any more ({self.describe()})")
 

@@ -135,7 +135,8 @@ def _refuse_a_second_head(watcher: Any, options: SimOptions, own: int = 0,
                               for topic, count in taken.items())
             raise RuntimeError(f"another head already runs on ROS domain "
                                f"{options.domain_id}: {named}; stop it or pick another "
-                               f"--domain-id")
+                               f"--domain-id (one killed a moment ago stays until its "
+                               f"lease ends, ~20 s)")
         if time.monotonic() >= deadline:
             return
         time.sleep(0.1)

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 from icub_rig import Sim
-from support import random_texture
+from support import images_follow_the_vergence, random_texture
 
 from vbench.api import ComponentError, Texture
 from vbench.testing import check_backend
@@ -74,16 +74,7 @@ def test_a_settle_time_instead_of_motion_done(shared_sim: Sim, in_network: Any) 
 
 
 def test_the_images_follow_the_vergence(backend: IcubBackend) -> None:
-    """At the target the eyes' centres agree; 2 deg off they do not."""
-    backend.set_stimulus(TEXTURE, 1.0)
-    box = backend.camera.central_box(64, 64)
-
-    def mismatch(vergence: float) -> float:
-        backend.set_vergence(vergence)
-        return float(np.abs(backend.render("left", box) - backend.render("right", box)).mean())
-
-    target = backend.target_vergence_deg()
-    assert mismatch(target) < 0.5 * mismatch(target + 2.0)
+    images_follow_the_vergence(backend, TEXTURE)
 
 
 def test_the_backend_passes_the_conformance_kit(shared_sim: Sim, in_network: Any) -> None:

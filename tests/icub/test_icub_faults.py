@@ -16,10 +16,9 @@ from typing import Any
 
 import pytest
 from icub_rig import NetNamespace, Processes, Sim, YarpNetwork, alive, start_sim, vbench, wait_for
-from support import random_texture, write_scenario
+from support import random_texture, runs_by_status, write_scenario
 
 from vbench.api import ComponentError, Texture
-from vbench.results import ResultStore
 from vbench_icub import yarp_env
 from vbench_icub.backend import IcubBackend
 from vbench_icub.head import Head
@@ -52,14 +51,6 @@ iterations = {iterations}
 {controller}
 {extra}
 """
-
-
-def _runs(db: Path, scenario: str) -> dict[str, list[Any]]:
-    with ResultStore(db) as store:
-        out: dict[str, list[Any]] = {"finished": [], "failed": []}
-        for run in store.runs(scenario=scenario):
-            out.setdefault(run.status, []).append(run)
-        return out
 
 
 def _clean(log: str) -> None:
@@ -139,7 +130,7 @@ def test_one_eye_lost_during_a_run_fails_that_job_alone(
         log = processes.log("run")
         _clean(log)
         assert "camera /icubOwn/cam/right is disconnected" in log
-        runs = _runs(db, "icub_one_eye")
+        runs = runs_by_status(db, "icub_one_eye")
         assert len(runs["finished"]) == 1 and len(runs["failed"]) == 1
         (failed,) = runs["failed"]
         assert failed.error is not None and "/icubOwn/cam/right" in failed.error
@@ -184,7 +175,7 @@ def test_the_name_server_gone_mid_run_stops_the_run_cleanly(
         print(f"the run stopped {time.monotonic() - started:.1f} s after the name server died")
         _clean(log)
         assert "the YARP name server does not answer any more" in log
-        runs = _runs(db, "icub_no_server")
+        runs = runs_by_status(db, "icub_no_server")
         assert len(runs["finished"]) == 1 and len(runs["failed"]) == 1
         (failed,) = runs["failed"]
         assert failed.error is not None and "name server" in failed.error
@@ -253,7 +244,7 @@ backend = {{ params = {{ speed_deg_s = {SLOW_DEG_S} }} }}
         log = processes.log("run")
         _clean(log)
         assert "interrupted" in log
-        runs = _runs(db, "icub_ctrl_c")
+        runs = runs_by_status(db, "icub_ctrl_c")
         assert [run.condition for run in runs["finished"]] == ["fast"]
     finally:
         watcher.close()

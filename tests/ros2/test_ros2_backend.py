@@ -15,7 +15,7 @@ import pytest
 pytest.importorskip("rclpy", reason="needs the [ros2] extra: pip install 'vbench[ros2]'")
 
 from ros2_rig import HeadSim, Watcher, processes, start_head
-from support import random_texture
+from support import images_follow_the_vergence, random_texture
 
 from vbench.api import ComponentError, Texture
 from vbench.testing import check_backend
@@ -59,16 +59,7 @@ def test_the_backend_moves_the_eyes_and_reads_them_back(backend: Ros2Backend,
 
 
 def test_the_images_follow_the_vergence(backend: Ros2Backend) -> None:
-    """At the target the eyes' centres agree; 2 deg off they do not."""
-    backend.set_stimulus(TEXTURE, 1.0)
-    box = backend.camera.central_box(64, 64)
-
-    def mismatch(vergence: float) -> float:
-        backend.set_vergence(vergence)
-        return float(np.abs(backend.render("left", box) - backend.render("right", box)).mean())
-
-    target = backend.target_vergence_deg()
-    assert mismatch(target) < 0.5 * mismatch(target + 2.0)
+    images_follow_the_vergence(backend, TEXTURE)
 
 
 def test_the_backend_passes_the_conformance_kit(shared_sim: HeadSim) -> None:

@@ -22,10 +22,9 @@ pytest.importorskip("rclpy", reason="needs the [ros2] extra: pip install 'vbench
 
 from process_rig import vbench, wait_for
 from ros2_rig import HeadSim, Watcher, processes
-from support import random_texture, write_scenario
+from support import random_texture, runs_by_status, write_scenario
 
 from vbench.api import ComponentError, Texture
-from vbench.results import ResultStore
 from vbench_ros2.backend import Ros2Backend
 from vbench_ros2.params import Ros2Params
 
@@ -58,14 +57,6 @@ iterations = {iterations}
 """
 
 
-def _runs(db: Path, scenario: str) -> dict[str, list[Any]]:
-    with ResultStore(db) as store:
-        out: dict[str, list[Any]] = {"finished": [], "failed": []}
-        for run in store.runs(scenario=scenario):
-            out.setdefault(run.status, []).append(run)
-        return out
-
-
 def _wait_for_second_job(watcher: Watcher, run: Any, log: Any) -> None:
     """Until the run's second backend (its node ``vbench_ros2_PID_1``) commands the eyes."""
     wait_for(lambda: f"vbench_ros2_{run.pid}_1" in watcher.node.get_node_names(),
@@ -92,7 +83,7 @@ def test_the_sim_killed_mid_run_fails_the_job_naming_the_topic(sim: HeadSim,
         log = started.log("run")
         assert "Traceback" not in log, log
         assert "joint states /joint_states" in log or "camera /stereo/" in log, log
-        runs = _runs(db, "ros2_killed")
+        runs = runs_by_status(db, "ros2_killed")
         assert len(runs["finished"]) == 1 and len(runs["failed"]) == 1
         (failed,) = runs["failed"]
         assert failed.error is not None and "no further motion" in failed.error
@@ -195,7 +186,7 @@ backend = {{ params = {{ speed_deg_s = {SLOW_DEG_S} }} }}
         print(f"held at {stopped:.3f} deg, {abs(stopped - before):.3f} deg after the SIGINT")
         log = started.log("run")
         assert "Traceback" not in log and "interrupted" in log, log
-        runs = _runs(db, "ros2_ctrl_c")
+        runs = runs_by_status(db, "ros2_ctrl_c")
         assert [run.condition for run in runs["finished"]] == ["fast"]
         assert not math.isnan(stopped)
     finally:
