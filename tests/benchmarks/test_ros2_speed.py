@@ -6,9 +6,10 @@ Run with ``pytest tests/benchmarks/test_ros2_speed.py --benchmark-enable``:
   backend's node, the sim publishing as fast as its joint states come (1,000/s, at most
   500 pairs/s): the mean is the time per pair;
 - ``test_command_to_image``: one ``set_vergence`` of 0.5 deg: the command, the joint
-  state that shows it reached, and the first stereo pair stamped after it;
+  state that shows it reached, and the first stereo pair stamped after it (the sim as
+  by default: 250 joint states/s, at most 100 pairs/s, eyes at 100 deg/s);
 - ``test_aec_iteration[planar|ros2]``: one AEC training iteration (as in
-  test_aec_speed.py) directly on planar and through the ros2 backend and the sim.
+  test_aec_speed.py) directly on planar and through the ros2 backend and that sim.
 
 No wall-clock assert; needs the ``[ros2]`` extra.
 """
@@ -36,11 +37,22 @@ from vbench_ros2.cameras import pair_after
 from vbench_ros2.params import Ros2Params
 
 
-@pytest.fixture(scope="module")
-def fast_sim(tmp_path_factory: pytest.TempPathFactory) -> Iterator[HeadSim]:
-    started = processes(tmp_path_factory.mktemp("ros2-bench"))
+@pytest.fixture
+def fast_sim(tmp_path: Path) -> Iterator[HeadSim]:
+    """The sim as fast as it goes (only the pairs' test: gone before the others run)."""
+    started = processes(tmp_path / "logs")
     try:
         yield start_head(started, "--fps", "500", "--rate", "1000")
+    finally:
+        with contextlib.suppress(Exception):
+            started.close()
+
+
+@pytest.fixture(scope="module")
+def default_sim(tmp_path_factory: pytest.TempPathFactory) -> Iterator[HeadSim]:
+    started = processes(tmp_path_factory.mktemp("ros2-bench-default"))
+    try:
+        yield start_head(started, "--fps", "100", "--rate", "250")
     finally:
         with contextlib.suppress(Exception):
             started.close()
@@ -49,6 +61,13 @@ def fast_sim(tmp_path_factory: pytest.TempPathFactory) -> Iterator[HeadSim]:
 @pytest.fixture
 def ros2(fast_sim: HeadSim) -> Iterator[Ros2Backend]:
     backend = Ros2Backend(Ros2Params(**fast_sim.params(timeout_s=5.0)))
+    yield backend
+    backend.close()
+
+
+@pytest.fixture
+def ros2_default(default_sim: HeadSim) -> Iterator[Ros2Backend]:
+    backend = Ros2Backend(Ros2Params(**default_sim.params(timeout_s=5.0)))
     yield backend
     backend.close()
 
@@ -71,7 +90,8 @@ def test_stereo_pairs_through_dds(benchmark, ros2: Ros2Backend) -> None:  # type
 
 
 @pytest.mark.benchmark(group="ros2-dds")
-def test_command_to_image(benchmark, ros2: Ros2Backend) -> None:  # type: ignore[no-untyped-def]
+def test_command_to_image(benchmark, ros2_default: Ros2Backend) -> None:  # type: ignore[no-untyped-def]
+    ros2 = ros2_default
     ros2.set_stimulus(Texture("noise", np.random.default_rng(0).random((256, 256),
                                                                        dtype=np.float32)), 1.0)
     ros2.set_vergence(5.0)
@@ -92,7 +112,7 @@ def aec_backend(request: pytest.FixtureRequest, registry: Registry,
         yield built
         built.close()
     else:
-        sim = request.getfixturevalue("fast_sim")
+        sim = request.getfixturevalue("default_sim")
         backend = Ros2Backend(Ros2Params(**sim.params(timeout_s=5.0)))
         yield backend
         backend.close()
