@@ -15,8 +15,8 @@ from vbench.plugins import ComponentSpec, default_registry
 from vbench.testing import check_component
 
 #: Built-in components that need a running robot: tests/icub checks them against the
-#: simulated iCub on a real YARP network.
-NEED_A_ROBOT = {("backend", "icub")}
+#: simulated iCub on a real YARP network, tests/ros2 against the simulated head on ROS 2.
+NEED_A_ROBOT = {("backend", "icub"), ("backend", "ros2")}
 BUILT_IN = [spec for kind in ("backend", "perturbation", "controller", "texture_set",
                               "executor")
             for spec in (default_registry().components[kind][name]  # type: ignore[index]
