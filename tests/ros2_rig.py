@@ -104,5 +104,5 @@ class Watcher:
             return self.joints["right_eye_pan_joint"] - self.joints["left_eye_pan_joint"]
 
     def close(self) -> None:
-        self.context.try_shutdown()
+        ros_env.close_executor(self.executor, self.context)
         self.thread.join(2.0)

@@ -61,6 +61,7 @@ class HeadLink:
         self._replies: dict[int, StimulusReply] = {}
         self._context: Any = ros_env.open_context(self.domain_id, p.localhost_only)
         self._thread: threading.Thread | None = None
+        self._executor: Any = None
         try:
             self.node = ros.node.Node(f"vbench_ros2_{os.getpid()}_{next(_instances)}",
                                       context=self._context)
@@ -161,8 +162,7 @@ class HeadLink:
         if self._context is None:
             return
         try:
-            if self._context.ok():
-                self._context.try_shutdown()
+            ros_env.close_executor(self._executor, self._context)
         finally:
             if self._thread is not None:
                 self._thread.join(2.0)

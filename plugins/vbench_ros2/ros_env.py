@@ -8,9 +8,11 @@ discovery on this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``).
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import os
 import signal
+import threading
 from dataclasses import dataclass
 from types import FrameType
 from typing import Any
@@ -105,18 +107,28 @@ def set_stamp(header: Any, seconds: float) -> None:
 
 
 def spin_until_signal(context: Any, node: Any) -> None:
-    """Spin ``node`` until SIGINT or SIGTERM (the sim's child processes)."""
+    """Spin ``node`` until SIGINT or SIGTERM (the sim's child processes), then leave cleanly."""
     executor = load().executors.SingleThreadedExecutor(context=context)
     executor.add_node(node)
+    stop = threading.Event()
 
     def on_signal(signum: int, frame: FrameType | None) -> None:
-        context.try_shutdown()
+        stop.set()
 
     signal.signal(signal.SIGTERM, on_signal)
     signal.signal(signal.SIGINT, on_signal)
     try:
-        executor.spin()
-    except Exception:  # the context was shut down by a signal
-        pass
+        while not stop.is_set() and context.ok():
+            executor.spin_once(timeout_sec=0.1)
     finally:
+        close_executor(executor, context)
+
+
+def close_executor(executor: Any, context: Any) -> None:
+    """Stop ``executor``, then shut ``context`` down (in that order: the executor's guard
+    conditions belong to the context)."""
+    if executor is not None:
+        with contextlib.suppress(Exception):
+            executor.shutdown(timeout_sec=1.0)
+    if context.ok():
         context.try_shutdown()
