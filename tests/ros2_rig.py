@@ -13,6 +13,7 @@ import itertools
 import math
 import os
 import threading
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -79,6 +80,12 @@ class Watcher:
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self._spin, daemon=True)
         self.thread.start()
+        deadline = time.monotonic() + 20.0
+        while not self.joints:  # discovered the head, and it streams
+            if time.monotonic() > deadline:
+                self.close()
+                raise AssertionError(f"the watcher saw no joint states on domain {domain_id}")
+            time.sleep(0.02)
 
     def _spin(self) -> None:
         with contextlib.suppress(Exception):

@@ -136,7 +136,7 @@ def test_a_second_process_on_the_same_head_is_refused(backend: Ros2Backend,
 def test_no_head_on_the_domain_is_a_clear_error(shared_sim: HeadSim) -> None:
     with pytest.raises(ComponentError) as error:
         Ros2Backend(Ros2Params(**shared_sim.params(left_image_topic="/nohead/left",
-                                                   discovery_timeout_s=1.0)))
+                                                   discovery_timeout_s=3.0)))
     assert "no publisher on /nohead/left" in str(error.value)
     assert "/stereo/right/image_raw" not in str(error.value)
 
