@@ -36,6 +36,8 @@ from vbench_ros2.backend import Ros2Backend
 from vbench_ros2.cameras import pair_after
 from vbench_ros2.params import Ros2Params
 
+pytestmark = pytest.mark.robot  # a real sim over DDS: -m robot
+
 
 @pytest.fixture
 def fast_sim(tmp_path: Path) -> Iterator[HeadSim]:
