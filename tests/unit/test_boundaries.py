@@ -15,6 +15,10 @@ PUBLIC = {"vbench", "vbench.api", "vbench.imaging", "vbench.geometry", "vbench.t
 #: Packages of plugins/ that register nothing: libraries several plugins share (the iCub
 #: head's eye chain, which both physics simulators load).
 SHARED = {"vbench_headmodel"}
+#: A plugin that builds on another's modules, by name: ros2 shows its stimuli and runs its
+#: sim's processes as icub does (to move into a shared package with the shape work).
+BUILDS_ON = {"vbench_ros2": {"vbench_icub.providers", "vbench_icub.stimulus",
+                             "vbench_icub.processes", "vbench_icub.commands"}}
 
 
 def imported_modules(path: Path) -> set[str]:
@@ -43,5 +47,5 @@ def test_plugins_import_only_the_public_api_of_the_core() -> None:
                 if root == "vbench":
                     assert module in PUBLIC, f"{path.relative_to(REPO)} imports {module}"
                 elif root.startswith("vbench_"):
-                    assert root in (plugin.name, *SHARED), \
-                        f"{path.relative_to(REPO)} imports {module}"
+                    assert root in (plugin.name, *SHARED) or module in BUILDS_ON.get(
+                        plugin.name, ()), f"{path.relative_to(REPO)} imports {module}"
