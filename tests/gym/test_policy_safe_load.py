@@ -9,14 +9,20 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 import pytest
+
+pytest.importorskip("gymnasium", reason="needs the extra [gym]: pip install -e '.[gym]'")
+
+import gymnasium as gym
+from support import require
 
 import vbench.gym  # noqa: F401 - registers the envs
 from vbench.api import ControllerContext, StereoFrame
 from vbench.errors import ComponentError
 from vbench.plugins import Registry
+
+require("torch", "rl")  # looked up, not imported: torch loads in the tests
 
 LAYOUT: dict[str, Any] = {"window": 64, "levels": 1}
 
