@@ -3,9 +3,11 @@ pytest plugin."""
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -40,9 +42,20 @@ def test_every_kind_has_built_ins() -> None:
                                                 "texture_set", "executor"}
 
 
-@pytest.mark.parametrize("spec", [
-    pytest.param(s, marks=pytest.mark.cluster) if s.name == "ray" else s for s in BUILT_IN],
-    ids=[f"{s.kind}:{s.name}" for s in BUILT_IN])  # ray starts a local cluster: -m cluster
+#: Components whose package comes with an extra: skipped, naming it, where it is missing.
+NEED_AN_EXTRA = {"mujoco": "mujoco", "pybullet": "pybullet", "ray": "ray"}
+
+
+def _case(spec: ComponentSpec) -> Any:
+    marks = [pytest.mark.cluster] if spec.name == "ray" else []  # a local Ray cluster
+    module = NEED_AN_EXTRA.get(spec.name)
+    if module is not None and importlib.util.find_spec(module) is None:
+        marks.append(pytest.mark.skip(reason=f"needs the extra [{module}]: "
+                                             f"pip install -e '.[{module}]'"))
+    return pytest.param(spec, marks=marks, id=f"{spec.kind}:{spec.name}")
+
+
+@pytest.mark.parametrize("spec", [_case(s) for s in BUILT_IN])
 def test_a_built_in_component_conforms(spec: ComponentSpec, image_folder: Path) -> None:
     params = {"path": str(image_folder)} if spec.name == "folder" else None
     report = check_component(spec, params=params)

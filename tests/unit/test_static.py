@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 
+import pytest
 from support import REPO
 
 
@@ -18,6 +20,13 @@ def test_ruff() -> None:
     assert result.returncode == 0, result.stdout + result.stderr
 
 
+#: What mypy reads the types of, beyond the core's dependencies, and the extra of each.
+TYPED_EXTRAS = {"gymnasium": "gym", "ray": "ray"}
+
+
 def test_mypy_strict_on_the_core() -> None:
+    for module, extra in TYPED_EXTRAS.items():
+        if importlib.util.find_spec(module) is None:
+            pytest.skip(f"mypy checks against {module}: needs the extra [{extra}]")
     result = run("mypy")
     assert result.returncode == 0, result.stdout + result.stderr
