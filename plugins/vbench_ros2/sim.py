@@ -105,7 +105,8 @@ def run(options: SimOptions, say: Callable[[str], None]) -> int:
                    and watcher.count_subscribers(f"{STIMULUS_TOPIC}/{REQUEST}") > 0,
                    children[-1], f"topics {LEFT_TOPIC}, {RIGHT_TOPIC}",
                    options.startup_timeout_s)
-        _refuse_a_second_head(watcher, options, own=1, wait_s=0.0)  # one that came meanwhile
+        # a head discovered late, or started meanwhile: look for discovery's time again
+        _refuse_a_second_head(watcher, options, own=1)
         print("ready", flush=True)
         code = watch(children, stop, say)
     except RuntimeError as exc:

@@ -29,7 +29,12 @@ def test_the_sim_publishes_the_head_and_stops_with_its_process_group(sim: HeadSi
         while watcher.vergence() != watcher.vergence() and time.monotonic() < deadline:
             time.sleep(0.05)  # nan until the first joint state
         assert watcher.vergence() == pytest.approx(0.0)
+        expected = {"/stereo/left/image_raw", "/joint_states", "/eye_position_controller/commands",
+                    "/eye_trajectory_controller/joint_trajectory"}
         names = dict(node.get_topic_names_and_types())
+        while not expected <= set(names) and time.monotonic() < deadline + 10:
+            time.sleep(0.1)  # the cameras' node may be discovered after the controller's
+            names = dict(node.get_topic_names_and_types())
         assert names["/stereo/left/image_raw"] == ["sensor_msgs/msg/Image"]
         assert names["/joint_states"] == ["sensor_msgs/msg/JointState"]
         assert names["/eye_position_controller/commands"] == ["std_msgs/msg/Float64MultiArray"]
