@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import itertools
 import os
 import shutil
 import signal
@@ -227,3 +228,23 @@ def robot_matches_planar(db: Path, scenario: str, via: str, label: str, iteratio
         print(f"  per iteration: the errors differ by {float(apart.max()):.4f} deg at most, "
               f"{float(np.mean(apart > 1e-3)):.0%} of iterations by more than 0.001 deg")
         assert abs(through - plain) <= tolerance_deg, (controller, through, plain)
+
+
+def protocol_step(backend: Any, controller: Any, textures: Any) -> tuple[Any, Callable[[], None]]:
+    """``controller``'s eyes on ``backend`` and one training iteration as the protocol's
+    loop runs it: render the window, act, move the eyes; a new stimulus (a texture of
+    ``textures``, a depth, a whole-degree vergence) every 10 steps. For the benchmarks."""
+    from vbench.testing import Viewer
+
+    eyes = Viewer(backend, controller.observation_size)
+    rng = np.random.default_rng(1)
+    counter = itertools.count()
+
+    def step() -> None:
+        i = next(counter)
+        if i % 10 == 0:
+            backend.set_stimulus(textures.textures[int(rng.integers(len(textures)))],
+                                 float(rng.uniform(0.5, 2.0)))
+            backend.set_vergence(float(rng.integers(1, 17)))
+        backend.set_vergence(backend.vergence_deg + controller.act(eyes.observe(), i % 10 == 0))
+    return eyes, step

@@ -8,6 +8,7 @@ after the last motion (taking one if none was).
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from typing import Protocol
 
 import numpy as np
@@ -29,8 +30,9 @@ class RobotBackend(Backend):
     _frames: tuple[np.ndarray, np.ndarray] | None = None
     _shown: ShownStimulus | None = None
 
+    @abstractmethod
     def _take_pair(self) -> tuple[np.ndarray, np.ndarray]:
-        raise NotImplementedError
+        """The next stereo pair taken after the last motion (the robot's cameras)."""
 
     @property
     def vergence_deg(self) -> float:

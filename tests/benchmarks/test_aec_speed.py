@@ -9,16 +9,13 @@ mujoco within 2x of one on planar).
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 import pytest
-from support import require
+from support import protocol_step, require
 from threadpoolctl import threadpool_limits
 
 from vbench.api import Backend, BackendContext, ControllerContext
 from vbench.plugins import Registry
-from vbench.testing import Viewer
 from vbench_aec import AEC, AECParams
 from vbench_planar import PlanarBackend
 
@@ -33,19 +30,7 @@ def training_loop(backend: Backend, natural, warmup: int):  # type: ignore[no-un
     """An AEC after ``warmup`` training iterations on ``backend``, its eyes, and a step."""
     sequence = np.random.SeedSequence(0)
     aec = AEC(AECParams(), ControllerContext(np.random.default_rng(sequence), sequence))
-    eyes = Viewer(backend, aec.observation_size)
-    rng = np.random.default_rng(1)
-    counter = itertools.count()
-
-    def step() -> None:
-        i = next(counter)
-        if i % 10 == 0:
-            backend.set_stimulus(natural.textures[int(rng.integers(len(natural)))],
-                                 float(rng.uniform(0.5, 2.0)))
-            backend.set_vergence(float(rng.integers(1, 17)))
-        change = aec.act(eyes.observe(), i % 10 == 0)
-        backend.set_vergence(backend.vergence_deg + change)
-
+    eyes, step = protocol_step(backend, aec, natural)
     for _ in range(warmup):
         step()
     return aec, eyes, step

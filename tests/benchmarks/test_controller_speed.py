@@ -16,12 +16,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from support import SCENARIOS
+from support import SCENARIOS, protocol_step
 from threadpoolctl import threadpool_limits
 
 from vbench.api import ControllerContext, TextureSet
 from vbench.plugins import Registry
-from vbench.testing import Viewer
 from vbench_planar import PlanarBackend
 
 CONTROLLERS = ("aec", "correlation", "phase", "zdf", "random")
@@ -35,18 +34,7 @@ def test_training_iteration(benchmark, registry: Registry, natural: TextureSet, 
     sequence = np.random.SeedSequence(0)
     controller = spec.build(spec.validate({}),
                             ControllerContext(np.random.default_rng(sequence), sequence))
-    backend = PlanarBackend()
-    eyes = Viewer(backend, controller.observation_size)
-    rng = np.random.default_rng(1)
-    counter = itertools.count()
-
-    def step() -> None:
-        i = next(counter)
-        if i % 10 == 0:
-            backend.set_stimulus(natural.textures[int(rng.integers(len(natural)))],
-                                 float(rng.uniform(0.5, 2.0)))
-            backend.set_vergence(float(rng.integers(1, 17)))
-        backend.set_vergence(backend.vergence_deg + controller.act(eyes.observe(), i % 10 == 0))
+    _, step = protocol_step(PlanarBackend(), controller, natural)
 
     with threadpool_limits(limits=1):
         for _ in range(200):

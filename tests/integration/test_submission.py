@@ -3,11 +3,11 @@ what is not a record (or needs a plugin not here) exits 2, and the site marks bo
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
+from support import require
 
 from vbench.cli import main
 from vbench.submission import SubmissionRecord, json_schema, read_submission
@@ -120,8 +120,7 @@ def test_the_site_marks_verified_and_unverified_records(
 
 def test_a_record_of_gl_runs_names_the_renderer(tmp_path: Path,
                                                 monkeypatch: pytest.MonkeyPatch) -> None:
-    if importlib.util.find_spec("mujoco") is None:  # not imported: the plugin picks EGL
-        pytest.skip("needs the extra 'mujoco'")
+    require("mujoco", "mujoco")
     monkeypatch.chdir(tmp_path)
     assert main(["run", "smoke", "--set", "backend.name=mujoco", "--set",
                  "protocol.train.iterations=200", "--set", "protocol.test.iterations=100",
