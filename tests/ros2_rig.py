@@ -41,9 +41,11 @@ class HeadSim:
     sim: Sim
 
     def params(self, **extra: Any) -> dict[str, Any]:
-        """The ros2 backend's parameters for this sim."""
+        """The ros2 backend's parameters for this sim. The sim lands on its targets exactly,
+        so a reading counts as reached only there: one taken mid-motion, within the default
+        0.01 deg, would make the measured vergence depend on the machine's load."""
         return {"domain_id": self.domain_id, "localhost_only": True, "speed_deg_s": 100.0,
-                **extra}
+                "position_tolerance_deg": 1e-6, **extra}
 
 
 def start_head(processes: Processes, *args: str, domain_id: int | None = None,

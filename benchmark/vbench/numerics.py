@@ -1,20 +1,15 @@
 """The numeric kernels pinned, so that a seed gives the same numbers on any x86-64 CPU.
 
-OpenBLAS, NumPy and Numba pick their kernels by the CPU they run on (AVX-512 here, AVX2
-there), and a learning controller turns a last-bit difference into a different run: the
-control published from one machine retrained to other numbers on an AMD EPYC, and forcing
-OpenBLAS's Sandybridge kernels on that EPYC changed a 5,000-iteration run of the AEC.
+OpenBLAS, NumPy and Numba pick their kernels by the CPU they run on (AVX-512 on one machine,
+AVX2 on another), and a learning controller turns a last-bit difference into a different run.
 Every x86-64 CPU with AVX2 and FMA runs the Haswell kernels, so vbench pins them there:
 OpenBLAS's Haswell kernels, Numba compiling for Haswell's instruction set and nothing more,
-NumPy without its AVX-512 loops.
+NumPy without its AVX-512 loops (docs/reproduction.md, "Machines and reruns", tells how
+this was found and what the labels ``pinned: haswell`` and ``pinned: haswell v2`` mean).
 
 Numba needs two variables: with ``NUMBA_CPU_NAME`` alone it still adds every feature of the
-host (AVX-512 on an AVX-512 machine) to the Haswell model, and its ``fastmath`` loops then
-vectorise for AVX-512 there and for AVX2 elsewhere: on a 2-core AMD EPYC a 4,000-iteration
-AEC run ended at AME 3.225 deg with them and 3.165 deg without. An empty
-``NUMBA_CPU_FEATURES`` leaves the model's own features. Runs recorded as ``pinned:
-haswell`` (before December 19, 2026) had this hole and NumPy's below; ``pinned: haswell
-v2`` runs have neither.
+host to the Haswell model, and its ``fastmath`` loops then vectorise differently per host. An
+empty ``NUMBA_CPU_FEATURES`` leaves the model's own features.
 
 NumPy names its AVX-512 targets by version: from 2.4 they are the groups ``X86_V4``,
 ``AVX512_ICL`` and ``AVX512_SPR`` (it ignores, with a warning, a name it does not dispatch

@@ -3,8 +3,7 @@
 Run with ``pytest tests/benchmarks --benchmark-enable``. The loop benchmark is one full
 training iteration: planar rendering of both 128 px windows, pre-processing, both
 sparse coders (pursuit, basis and Gram updates) and the actor-critic. The same loop
-per backend shows what a simulator adds to a training run (issue goal: an AEC run on
-mujoco within 2x of one on planar).
+per backend shows what a simulator adds to a training run.
 """
 
 from __future__ import annotations
