@@ -20,7 +20,17 @@ import numpy as np
 import pytest
 
 from vbench import hookimpl
-from vbench.api import ControllerRegistrar, JobOutcome, JobReporter, NoParams
+from vbench.api import (
+    ControllerRegistrar,
+    JobOutcome,
+    JobReporter,
+    NoParams,
+    Texture,
+    TextureSet,
+    TextureSetContext,
+    TextureSetRegistrar,
+)
+from vbench.imaging import smooth_noise
 
 REPO = Path(__file__).resolve().parents[1]
 SCENARIOS = REPO / "scenarios"
@@ -69,13 +79,7 @@ def write_scenario(folder: Path, text: str, name: str = "scenario.toml") -> Path
 
 def random_texture(size: int = 256, seed: int = 0, smooth: int = 2) -> np.ndarray:
     """A random, slightly smoothed texture in [0, 1] (float32, square)."""
-    rng = np.random.default_rng(seed)
-    noise = rng.random((size, size))
-    kernel = np.ones(2 * smooth + 1) / (2 * smooth + 1)
-    for axis in (0, 1):
-        noise = np.apply_along_axis(lambda m: np.convolve(m, kernel, mode="same"), axis, noise)
-    noise = (noise - noise.min()) / (noise.max() - noise.min())
-    return noise.astype(np.float32)
+    return smooth_noise(size, seed, smooth)
 
 
 def controller_plugin(plugin: str, **factories: Callable[..., Any]) -> object:
@@ -89,6 +93,25 @@ def controller_plugin(plugin: str, **factories: Callable[..., Any]) -> object:
         def vbench_register_controllers(register: ControllerRegistrar) -> None:
             for name, factory in factories.items():
                 register(name, factory, params=NoParams)
+
+    return Plugin()
+
+
+def texture_set_plugin(plugin: str, name: str, count: int = 2) -> object:
+    """An in-process plugin object that registers texture set ``name``: ``count`` textures
+    of smooth noise, 256 px."""
+
+    def textures(params: NoParams, context: TextureSetContext) -> TextureSet:
+        return TextureSet(name, tuple(Texture(f"{name}/{index}", random_texture(256, index))
+                                      for index in range(count)), source="tests")
+
+    class Plugin:
+        __name__ = plugin
+
+        @staticmethod
+        @hookimpl
+        def vbench_register_texture_sets(register: TextureSetRegistrar) -> None:
+            register(name, textures, params=NoParams)
 
     return Plugin()
 

@@ -15,7 +15,7 @@ import numpy as np
 from vbench.api import Backend, BackendContext, TextureSet
 from vbench.errors import ComponentError
 from vbench.plugins import default_registry
-from vbench.textures import load_texture_set
+from vbench.textures import load_texture_set, texture_resolver
 
 __all__ = ["build_backend", "texture_set"]
 
@@ -23,10 +23,12 @@ __all__ = ["build_backend", "texture_set"]
 def build_backend(name: str, params: Mapping[str, Any] | None = None, *, seed: int = 0,
                   seed_index: int = 0) -> Backend:
     """The installed backend ``name``, its ``params`` validated by its own model."""
-    spec = default_registry().get("backend", name)
+    registry = default_registry()
+    spec = registry.get("backend", name)
     sequence = np.random.SeedSequence(seed, spawn_key=(seed_index,))
     backend = spec.build(spec.parse(params or {}, f"backend {name}: params"),
-                         BackendContext(np.random.default_rng(sequence), sequence, seed_index))
+                         BackendContext(np.random.default_rng(sequence), sequence, seed_index,
+                                        texture_resolver(registry)))
     if not isinstance(backend, Backend):
         raise ComponentError(f"backend '{name}' built a {type(backend).__name__}, not a "
                              f"Backend")

@@ -44,7 +44,7 @@ from vbench.protocol import PhaseRecord, ProgressCallback, make_schedule, run_ph
 from vbench.recovery import Schedule, recovery_metrics, schedule_events
 from vbench.schedules import ramped
 from vbench.schema import TrainConfig
-from vbench.textures import load_texture_set
+from vbench.textures import load_texture_set, texture_resolver
 
 TEST_STREAM = 2**31
 #: Seed streams of a job's components beside the schedule's (0) and the controller's (1).
@@ -94,7 +94,8 @@ def build_components(job: JobSpec, registry: Registry, restoring: bool = False) 
     backend_spec = registry.get("backend", job.backend.name)
     backend: Backend = _checked(backend_spec.build(
         _prepared(job.backend.params, index, restoring),
-        BackendContext(np.random.default_rng(seeds.backend), seeds.backend, index)), Backend,
+        BackendContext(np.random.default_rng(seeds.backend), seeds.backend, index,
+                       texture_resolver(registry))), Backend,
         f"backend '{job.backend.name}'")
     try:
         streams = seeds.perturbations.spawn(len(job.perturbations))

@@ -1,4 +1,5 @@
-"""Small image helpers shared by plugins: grayscale conversion and the Gaussian pyramid."""
+"""Small image helpers shared by plugins: grayscale conversion, the Gaussian pyramid and
+seeded smooth noise."""
 
 from __future__ import annotations
 
@@ -89,3 +90,19 @@ def gaussian_pyramid(image: np.ndarray, min_size: int = 8) -> list[np.ndarray]:
     while min(levels[-1].shape) // 2 >= min_size:
         levels.append(np.ascontiguousarray(pyramid_reduce(levels[-1])))
     return levels
+
+
+def smooth_noise(size: int, seed: int = 0, smooth: int = 3) -> np.ndarray:
+    """Seeded noise, box-smoothed over ``2 smooth + 1`` pixels along each axis, stretched to
+    [0, 1]: a square float32 image with contrast at every scale a window sees.
+
+    The scenes' ``"noise:SEED"`` (512 px) and the test kit's ``noise_texture`` are this
+    image: one seed, one image, on every machine.
+    """
+    image = np.random.default_rng(seed).random((size, size))
+    kernel = np.ones(2 * smooth + 1) / (2 * smooth + 1)
+    for axis in (0, 1):
+        image = np.apply_along_axis(lambda row: np.convolve(row, kernel, mode="same"), axis,
+                                    image)
+    image = (image - image.min()) / (image.max() - image.min())
+    return np.ascontiguousarray(image, dtype=np.float32)

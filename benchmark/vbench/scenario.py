@@ -36,7 +36,7 @@ from vbench.jobs import (
 )
 from vbench.plugins import Kind, Registry
 from vbench.schema import CONDITION_SECTIONS, ComponentConfig, EvalConfig, ScenarioDocument
-from vbench.textures import load_texture_set, texture_choice
+from vbench.textures import load_texture_set, scene_set_problems, texture_choice
 from vbench.validation import describe_errors, did_you_mean
 
 DEFAULT_CONDITION = "default"
@@ -296,6 +296,7 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
             problems.extend(describe_errors(exc, spec.params, prefix=(*location.split("."),
                                                                       "params")))
             return None
+        problems.extend(scene_set_problems(registry, params, location))
         absent: dict[str, list[str]] = {}
         for key, path in startfiles.missing(params, runs):
             if produced is None or not produced(Path(path)):
@@ -372,7 +373,7 @@ def _component_problems(raw: dict[str, Any], registry: Registry) -> list[str]:
         params = entry.get("params", {})
         if isinstance(params, dict):
             try:
-                spec.validate(params)
+                problems.extend(scene_set_problems(registry, spec.validate(params), location))
             except ValidationError as exc:
                 problems.extend(describe_errors(exc, spec.params,
                                                 prefix=(*location.split("."), "params")))

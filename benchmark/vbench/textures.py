@@ -1,4 +1,5 @@
-"""Texture sets as a scenario names them: ``"name"``, ``"name:argument"`` or a table."""
+"""Texture sets as a scenario names them: ``"name"``, ``"name:argument"`` or a table, and
+as a scene's objects name them (``"name[INDEX]"``), from the registry a job uses."""
 
 from __future__ import annotations
 
@@ -7,10 +8,11 @@ from typing import Any
 
 import numpy as np
 
-from vbench.api import TextureSet, TextureSetContext
+from vbench.api import Params, TextureResolver, TextureSet, TextureSetContext
 from vbench.errors import ComponentError
 from vbench.jobs import TextureSetChoice
 from vbench.plugins import Registry
+from vbench.scene import SCENE_PARAM, Scene, texture_set_name
 from vbench.schema import ComponentConfig
 
 #: The side of the widest window a shipped controller looks at (the AEC's coarse scale): a
@@ -69,3 +71,34 @@ def texture_problem(pixels: np.ndarray) -> str | None:
     if float(np.std(pixels)) < MIN_CONTRAST:
         return "no contrast (a constant image): nothing to verge on"
     return None
+
+
+def texture_resolver(registry: Registry) -> TextureResolver:
+    """``BackendContext.textures``: the sets of ``registry`` by reference, each built once."""
+    built: dict[str, TextureSet] = {}
+
+    def resolve(reference: str) -> TextureSet:
+        if reference not in built:
+            built[reference] = load_texture_set(registry, reference)
+        return built[reference]
+
+    return resolve
+
+
+def scene_set_problems(registry: Registry, params: Params, location: str) -> list[str]:
+    """``"LOCATION.params.scene.objects.N.texture: unknown texture set ..."`` (with a
+    did-you-mean and what is available) for each set a backend's scene names that
+    ``registry`` lacks; none for a backend without a scene."""
+    scene = getattr(params, SCENE_PARAM, None)
+    if not isinstance(scene, Scene):
+        return []
+    problems = []
+    for index, item in enumerate(scene.objects):
+        name = texture_set_name(item.texture)
+        if name is None:
+            continue
+        try:
+            registry.get("texture_set", name)
+        except ComponentError as exc:
+            problems.append(f"{location}.params.{SCENE_PARAM}.objects.{index}.texture: {exc}")
+    return problems

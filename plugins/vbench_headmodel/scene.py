@@ -1,4 +1,4 @@
-"""A :class:`~vbench.api.Scene`'s surfaces as textured triangle meshes, for both simulators.
+"""A :class:`~vbench.scene.Scene`'s surfaces as textured triangle meshes, for both simulators.
 
 Each object becomes one mesh in its own frame (centred on the object, axes of the head
 frame: x right, y down, z forward) with texture coordinates in the image convention:
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vbench.api import SceneObject
+from vbench.scene import SceneObject
 
 #: Segments around a sphere (and half as many from pole to pole).
 SPHERE_SEGMENTS = 48

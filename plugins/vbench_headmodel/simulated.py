@@ -15,7 +15,8 @@ from pydantic import (
     model_validator,
 )
 
-from vbench.api import SCENE_PARAM, CameraModel, ComponentError, Params, Scene
+from vbench.api import CameraModel, ComponentError, Params
+from vbench.scene import SCENE_PARAM, Scene
 from vbench_headmodel import HeadModel
 
 
@@ -34,7 +35,7 @@ class SimulatedHeadParams(Params):
     vergence_max_deg: float = Field(20.0, ge=-10.0, le=90.0, description="highest vergence")
     scene: Scene | None = Field(
         None, description="textured objects (planes, boxes, spheres) replacing the stimulus "
-        "plane or in front of it (vbench.api.Scene; docs/backends.md#scenes); the ground "
+        "plane or in front of it (vbench.scene.Scene; docs/backends.md#scenes); the ground "
         "truth is the surface the cyclopean gaze ray meets first. None: the stimulus plane "
         "alone")
 

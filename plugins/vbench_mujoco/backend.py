@@ -28,12 +28,12 @@ the central 128 px windows match planar's within 0.25 px (texture position, medi
 0.01-0.03 px) and 0.13 px (disparity); they match planar's ``trilinear`` sampling
 closer still (tests/unit/backends).
 
-Scenes (``scene`` parameter, :class:`vbench.api.Scene`): each object is a mocap body
+Scenes (``scene`` parameter, :class:`vbench.scene.Scene`): each object is a mocap body
 holding its textured mesh (:mod:`vbench_headmodel.scene`, geom group 0) and the exact
 primitive it stands for (a box, a sphere, a plane as a 20 um thick box; group 2, never
 drawn). Its textures are uploaded once, beside the stimulus texture, which every surface
 textured ``"stimulus"`` shares. Per stimulus the objects move to
-:meth:`~vbench.api.Scene.placements` and ``mj_ray`` casts the cyclopean gaze ray (from
+:meth:`~vbench.scene.Scene.placements` and ``mj_ray`` casts the cyclopean gaze ray (from
 the head's origin along +z) at the group-2 primitives: the distance to the first one is
 ``depth_m``, whose vergence is the target. The gray background quad (group 1) is drawn
 but not ray-tested.
@@ -59,11 +59,12 @@ from vbench.api import (
     ComponentError,
     Eye,
     GazeHit,
-    SceneObject,
     Texture,
-    scene_texture,
+    TextureResolver,
+    no_texture_sets,
 )
 from vbench.geometry import render_on_sensor
+from vbench.scene import SceneObject, scene_texture
 from vbench_headmodel import CAMERAS, HeadModel, to_mjcf
 from vbench_headmodel.scene import PLANE_HALF_THICKNESS_M, object_mesh
 from vbench_headmodel.simulated import SimulatedHeadParams, simulated_head
@@ -117,9 +118,11 @@ def import_mujoco(params: MujocoParams) -> Any:
 class MujocoBackend(Backend):
     """Renders any pixel box of either eye of the head model with MuJoCo's OpenGL renderer."""
 
-    def __init__(self, params: MujocoParams | None = None, head: HeadModel | None = None) -> None:
+    def __init__(self, params: MujocoParams | None = None, head: HeadModel | None = None,
+                 textures: TextureResolver = no_texture_sets) -> None:
         """``head`` replaces the head model built from the parameters (its baseline,
-        image size and focal length must then agree with them)."""
+        image size and focal length must then agree with them); ``textures`` loads the
+        texture sets a scene names (the context's)."""
         self.params = params or MujocoParams()
         p = self.params
         self.camera, self.head, self.vergence_limits = simulated_head("mujoco", p, head)
@@ -149,7 +152,8 @@ class MujocoBackend(Backend):
         # the scene: its objects' fixed textures (None: the stimulus'), where they stand
         scene = p.scene
         self._objects: tuple[SceneObject, ...] = () if scene is None else scene.objects
-        self._object_textures = [scene_texture(item.texture, f"scene.objects.{i}.texture")
+        self._object_textures = [scene_texture(item.texture, textures,
+                                               f"scene.objects.{i}.texture")
                                  for i, item in enumerate(self._objects)]
         self._plane = scene is None or scene.stimulus_plane
         self._placements: tuple[tuple[float, float, float], ...] = ()
@@ -158,8 +162,8 @@ class MujocoBackend(Backend):
     @classmethod
     def create(cls, params: MujocoParams, context: BackendContext | None = None) -> MujocoBackend:
         """The registered factory: ``factory(params)`` or ``factory(params, context)``
-        (the backend draws no random numbers, so the context is not used)."""
-        return cls(params)
+        (the backend draws no random numbers: it takes the context's texture sets only)."""
+        return cls(params, textures=context.textures if context else no_texture_sets)
 
     # --- scene ---------------------------------------------------------------------
 

@@ -24,12 +24,12 @@ natural textures at 0.5 / 1 / 2 m and alpha*, alpha* +- 1 deg the central 128 px
 match planar's within ~0.55 px (texture position) and ~0.45 px (disparity); medians
 0.03-0.07 and 0.01-0.17 px (tests/unit/backends).
 
-Scenes (``scene`` parameter, :class:`vbench.api.Scene`): each object is a static body
+Scenes (``scene`` parameter, :class:`vbench.scene.Scene`): each object is a static body
 whose visual shape is its textured mesh (:mod:`vbench_headmodel.scene`) and whose
 collision shape is the exact primitive it stands for (a box, a sphere, a plane as a
 2 cm slab behind it), so ``rayTest`` sees what MuJoCo's ``mj_ray`` sees. Each surface shows
 the mip level planar's rule picks for its own distance and texture. Per stimulus the
-objects move to :meth:`~vbench.api.Scene.placements` and the cyclopean gaze ray (from the
+objects move to :meth:`~vbench.scene.Scene.placements` and the cyclopean gaze ray (from the
 head's origin along +z) is cast: the distance to the first body is ``depth_m``, whose
 vergence is the target (on a sphere, which Bullet's cast misses by up to ~3 mm, the
 distance is solved exactly once ``rayTest`` has named it).
@@ -59,11 +59,12 @@ from vbench.api import (
     ComponentError,
     Eye,
     GazeHit,
-    SceneObject,
     Texture,
-    scene_texture,
+    TextureResolver,
+    no_texture_sets,
 )
 from vbench.geometry import render_on_sensor
+from vbench.scene import SceneObject, scene_texture
 from vbench_headmodel import EYE_LINKS, HeadModel, to_urdf
 from vbench_headmodel.scene import object_mesh, texels_per_pixel
 from vbench_headmodel.simulated import SimulatedHeadParams, simulated_head
@@ -170,9 +171,11 @@ def import_pybullet() -> Any:
 class PybulletBackend(Backend):
     """Renders any pixel box of either eye of the head model with pybullet's TinyRenderer."""
 
-    def __init__(self, params: PybulletParams | None = None, head: HeadModel | None = None) -> None:
+    def __init__(self, params: PybulletParams | None = None, head: HeadModel | None = None,
+                 textures: TextureResolver = no_texture_sets) -> None:
         """``head`` replaces the head model built from the parameters (its baseline,
-        image size and focal length must then agree with them)."""
+        image size and focal length must then agree with them); ``textures`` loads the
+        texture sets a scene names (the context's)."""
         self.params = params or PybulletParams()
         p = self.params
         self.camera, self.head, self.vergence_limits = simulated_head("pybullet", p, head)
@@ -189,7 +192,8 @@ class PybulletBackend(Backend):
         self._plane = scene is None or scene.stimulus_plane
         self._stimulus = self._make_stimulus() if self._plane else -1
         self._objects: tuple[SceneObject, ...] = () if scene is None else scene.objects
-        self._object_textures = [scene_texture(item.texture, f"scene.objects.{i}.texture")
+        self._object_textures = [scene_texture(item.texture, textures,
+                                               f"scene.objects.{i}.texture")
                                  for i, item in enumerate(self._objects)]
         self._bodies = [self._make_object(item) for item in self._objects]
         self._surface_of = {body: f"scene.objects.{i}" for i, body in enumerate(self._bodies)}
@@ -212,8 +216,8 @@ class PybulletBackend(Backend):
     def create(cls, params: PybulletParams,
                context: BackendContext | None = None) -> PybulletBackend:
         """The registered factory: ``factory(params)`` or ``factory(params, context)``
-        (the backend draws no random numbers, so the context is not used)."""
-        return cls(params)
+        (the backend draws no random numbers: it takes the context's texture sets only)."""
+        return cls(params, textures=context.textures if context else no_texture_sets)
 
     # --- scene ---------------------------------------------------------------------
 

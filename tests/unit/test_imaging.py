@@ -1,19 +1,26 @@
-"""Grayscale conversion and the Gaussian pyramid (MATLAB's rgb2gray and impyramid)."""
+"""Grayscale conversion and the Gaussian pyramid (MATLAB's rgb2gray and impyramid), and
+the seeded smooth noise."""
 
 from __future__ import annotations
+
+import hashlib
 
 import numpy as np
 import pytest
 from scipy import ndimage
 
+from vbench.api import no_texture_sets
 from vbench.imaging import (
     PYRAMID_KERNEL,
     central_square,
     gaussian_pyramid,
     pyramid_reduce,
     reduction_matrix,
+    smooth_noise,
     to_gray,
 )
+from vbench.scene import scene_texture
+from vbench.testing import noise_texture
 
 
 def test_gray_uses_the_luma_weights_and_scales_integers() -> None:
@@ -51,3 +58,16 @@ def test_pyramid_and_square_crop() -> None:
     levels = gaussian_pyramid(np.zeros((100, 100), np.float32), min_size=8)
     assert [level.shape[0] for level in levels] == [100, 50, 25, 13]
     assert central_square(np.zeros((4, 10))).shape == (4, 4)
+
+
+def test_smooth_noise_is_the_one_noise_of_scenes_and_the_kit() -> None:
+    """The image of ``"noise:SEED"`` scenes in published runs: its bytes must not change."""
+    pixels = smooth_noise(512, 7)
+    assert pixels.dtype == np.float32 and pixels.shape == (512, 512)
+    assert pixels.flags.c_contiguous and pixels.min() == 0.0 and pixels.max() == 1.0
+    assert hashlib.sha256(pixels.tobytes()).hexdigest() == (
+        "3eae9ed4ef25f29206b5221e479fc3ecfed6ac377828cc81317c93f461b97618")
+    assert np.array_equal(noise_texture(512, seed=7).pixels, pixels)
+    texture = scene_texture("noise:7", no_texture_sets)
+    assert texture is not None and np.array_equal(texture.pixels, pixels)
+    assert not np.array_equal(smooth_noise(512, 8), pixels)

@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
-from support import write_scenario
+from support import texture_set_plugin, write_scenario
 
 from vbench.errors import ScenarioError
-from vbench.plugins import Registry
+from vbench.plugins import Registry, load_registry
 from vbench.scenario import load_scenario
 
 BASE = """
@@ -150,6 +150,37 @@ def test_texture_sets_are_checked(tmp_path: Path, registry: Registry) -> None:
     assert "textures.train: texture folder not found" in message
     message = error_of(tmp_path, registry, BASE, "textures.test=natural-hold")
     assert "unknown texture set 'natural-hold'; did you mean 'natural-holdout'?" in message
+
+
+#: A noise background and a box textured by set TEXTURES, on mujoco (validated, not built).
+SCENE = BASE + """
+[backend]
+name = "mujoco"
+params.scene.objects = [
+  { kind = "plane", size_m = [5.0], position_m = [0.0, 0.0, 2.5], texture = "noise:1" },
+  { kind = "box", size_m = [0.2], position_m = [0.0, 0.0, 1.0], texture = "TEXTURES[0]" }]
+"""
+
+
+def test_a_scene_naming_an_unknown_texture_set_is_refused_at_load(tmp_path: Path,
+                                                                  registry: Registry) -> None:
+    message = error_of(tmp_path, registry, SCENE.replace("TEXTURES", "natural-holdou"))
+    assert "scenario.toml" in message
+    assert ("backend.params.scene.objects.1.texture: unknown texture set 'natural-holdou'; "
+            "did you mean 'natural-holdout'? (available: folder, natural, natural-holdout")\
+        in message
+    scenario = load(tmp_path, registry, SCENE.replace("TEXTURES", "natural-holdout"))
+    assert scenario.jobs()[0].backend.params.scene.objects[1].texture == "natural-holdout[0]"  # type: ignore[attr-defined]
+
+
+def test_a_scene_is_checked_against_the_registry_the_scenario_is_loaded_with(
+        tmp_path: Path, registry: Registry) -> None:
+    """A texture set registered in-process counts for it (and not for the installed one)."""
+    extra = load_registry([texture_set_plugin("test-stripes", "stripes")])
+    text = SCENE.replace("TEXTURES", "stripes")
+    assert load(tmp_path, extra, text).jobs()[0].backend.name == "mujoco"
+    assert "objects.1.texture: unknown texture set 'stripes'" in error_of(tmp_path, registry,
+                                                                         text)
 
 
 def test_sweep_expands_a_grid_with_stable_ids(tmp_path: Path, registry: Registry) -> None:

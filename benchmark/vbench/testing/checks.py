@@ -14,7 +14,6 @@ import numpy as np
 from pydantic import ValidationError
 
 from vbench.api import (
-    SCENE_PARAM,
     Backend,
     BackendContext,
     Box,
@@ -34,7 +33,9 @@ from vbench.api import (
     TextureSetContext,
 )
 from vbench.plugins import ComponentSpec, Kind, default_registry
+from vbench.scene import SCENE_PARAM
 from vbench.testing.helpers import noise_texture, shifted_pair
+from vbench.textures import texture_resolver
 
 #: The widest window a shipped controller looks at (the AEC's coarse scale), px.
 WIDEST_WINDOW = 128
@@ -277,7 +278,8 @@ def _backend_pair(checker: _Checker, model: Params, check: str) -> tuple[Backend
 
     def build() -> Backend:
         seed = _context_seed()
-        backend = checker.spec.build(model, BackendContext(np.random.default_rng(seed), seed))
+        backend = checker.spec.build(model, BackendContext(
+            np.random.default_rng(seed), seed, textures=texture_resolver(default_registry())))
         if not isinstance(backend, Backend):
             raise checker.fail(check, f"the factory returned {type(backend).__name__}")
         return backend

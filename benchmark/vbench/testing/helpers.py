@@ -8,19 +8,14 @@ from collections.abc import Sequence
 import numpy as np
 
 from vbench.api import Backend, Perturbation, StereoFrame, Texture
+from vbench.imaging import smooth_noise
 from vbench.observation import Eyes, ScheduledPerturbation
 
 
 def noise_texture(size: int = 512, seed: int = 0, smooth: int = 3, name: str = "") -> Texture:
-    """A seeded, box-smoothed noise texture in [0, 1]: contrast at every scale a window sees."""
-    rng = np.random.default_rng(seed)
-    image = rng.random((size, size))
-    kernel = np.ones(2 * smooth + 1) / (2 * smooth + 1)
-    for axis in (0, 1):
-        image = np.apply_along_axis(lambda row: np.convolve(row, kernel, mode="same"), axis,
-                                    image)
-    image = (image - image.min()) / (image.max() - image.min())
-    pixels = np.ascontiguousarray(image, dtype=np.float32)
+    """A seeded, box-smoothed noise texture in [0, 1]: contrast at every scale a window sees
+    (:func:`vbench.imaging.smooth_noise`, read-only)."""
+    pixels = smooth_noise(size, seed, smooth)
     pixels.setflags(write=False)
     return Texture(name or f"kit/noise{seed}", pixels)
 

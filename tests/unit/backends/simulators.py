@@ -12,6 +12,7 @@ import pytest
 
 from vbench.api import Backend, BackendContext
 from vbench.plugins import Registry
+from vbench.textures import texture_resolver
 
 SIMULATORS = ("mujoco", "pybullet")
 
@@ -20,7 +21,8 @@ def build(registry: Registry, name: str, **params: object) -> Backend:
     spec = registry.get("backend", name)
     seed = np.random.SeedSequence(0)
     backend: Backend = spec.factory(spec.validate(dict(params)),
-                                    BackendContext(np.random.default_rng(seed), seed))
+                                    BackendContext(np.random.default_rng(seed), seed,
+                                                   textures=texture_resolver(registry)))
     return backend
 
 

@@ -12,13 +12,14 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 from simulators import SIMULATORS, build
-from support import measure_shift, require, write_scenario
+from support import measure_shift, require, texture_set_plugin, write_scenario
 
-from vbench.api import Backend, BackendContext, ComponentError, GazeHit, Scene, TextureSet
+from vbench.api import Backend, BackendContext, ComponentError, GazeHit, TextureSet
 from vbench.execution import run_job
 from vbench.jobs import digest
-from vbench.plugins import Registry
+from vbench.plugins import Registry, load_registry
 from vbench.scenario import load_scenario
+from vbench.scene import Scene
 from vbench.testing import ConformanceError, check_backend, component, noise_texture
 from vbench_mujoco import MujocoParams
 from vbench_pybullet import PybulletBackend, PybulletParams
@@ -237,8 +238,6 @@ BAD_SCENES: dict[str, tuple[dict[str, Any], str]] = {
     "an unknown texture": ({"texture": "marble"},
                            r"backend\.params\.scene\.objects\.1\.texture: unknown texture "
                            r"'marble'"),
-    "an unknown texture set": ({"texture": "marbles[0]"},
-                               r"objects\.1\.texture: unknown texture set 'marbles'"),
     "a bad gray": ({"texture": "gray:2"}, r"objects\.1\.texture: .*gray level"),
     "a box of two sizes": ({"size_m": [0.1, 0.2]},
                            r"objects\.1\.size_m: a box takes 1 or 3"),
@@ -258,6 +257,37 @@ def test_a_bad_scene_is_a_validation_error_naming_the_key(registry: Registry, na
 def test_a_scene_without_a_surface_on_the_gaze_is_refused() -> None:
     with pytest.raises(ValidationError, match="no surface meets the cyclopean gaze ray"):
         Scene.model_validate({"objects": [scene("box")["objects"][1]]})
+
+
+@pytest.mark.parametrize("name", SIMULATORS)
+def test_a_scene_loads_its_texture_sets_from_the_registry_of_its_job(name: str) -> None:
+    """Through the backend's context: a set registered in-process serves the scene (and an
+    index beyond it is an error naming the key); the contract checks names no registry."""
+    extra = load_registry([texture_set_plugin("test-stripes", "stripes", count=2)])
+    build(extra, name, scene=scene("box", texture="stripes[1]")).close()
+    with pytest.raises(ComponentError, match=r"scene\.objects\.1\.texture: texture set "
+                                             r"'stripes' has 2 textures, no \[2\]"):
+        build(extra, name, scene=scene("box", texture="stripes[2]"))
+    with pytest.raises(ComponentError, match=r"scene\.objects\.1\.texture: unknown texture "
+                                             r"set 'stripe'; did you mean 'stripes'\?"):
+        build(extra, name, scene=scene("box", texture="stripe[0]"))
+    unwired = bare_builder(extra, name)
+    with pytest.raises(ComponentError, match=r"scene\.objects\.1\.texture: texture set "
+                                             r"'stripes' cannot be loaded here"):
+        unwired(scene=scene("box", texture="stripes[0]"))
+
+
+def bare_builder(registry: Registry, name: str) -> Any:
+    """Builds backend ``name`` with a context that carries no texture sets."""
+    spec = registry.get("backend", name)
+
+    def build_bare(**params: Any) -> Backend:
+        seed = np.random.SeedSequence(0)
+        backend: Backend = spec.factory(spec.validate(params),
+                                        BackendContext(np.random.default_rng(seed), seed))
+        return backend
+
+    return build_bare
 
 
 @pytest.mark.parametrize("name", SIMULATORS)
