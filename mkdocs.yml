@@ -36,6 +36,8 @@ nav:
   - The real robot: robot.md
   - API reference:
       - vbench.api: reference/api.md
+      - vbench.scene: reference/scene.md
+      - vbench.imaging, vbench.geometry: reference/helpers.md
       - vbench.hookspecs: reference/hookspecs.md
       - vbench.testing: reference/testing.md
       - Submission records: reference/submission.md

@@ -279,7 +279,7 @@ def versions(registry: Registry) -> dict[str, str]:
 
 
 def execute(job: JobSpec, reporter: JobReporter | None = None,
-            registry: Registry | None = None) -> JobOutcome:
+            registry: Registry | None = None) -> JobOutcome[JobResult]:
     """Run a job with one BLAS thread; turn any failure into an outcome, never raise."""
     try:
         with threadpool_limits(limits=1):

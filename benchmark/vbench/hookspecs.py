@@ -1,7 +1,9 @@
 """The hooks a vbench plugin can implement.
 
-Every registration hook receives the typed registrar of its kind
-(:mod:`vbench.api`) and calls it once per component it provides::
+Every registration hook receives the registrar of its kind, a
+:class:`vbench.api.Registrar` typed by the kind's context and component
+(``ControllerRegistrar`` is ``Registrar[ControllerContext, Controller]``), and calls it
+once per component it provides::
 
     @hookimpl
     def vbench_register_controllers(register: ControllerRegistrar) -> None:
