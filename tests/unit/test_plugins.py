@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import typing
 from importlib import metadata
 
 import pytest
 
+import vbench.api as api
 import vbench.plugins as plugins
 from vbench import hookimpl
 from vbench.api import ControllerRegistrar, NoParams
@@ -124,3 +126,29 @@ def test_a_plugin_with_a_malformed_hook_is_recorded_and_the_others_work() -> Non
     assert [(f.plugin, f.stage) for f in registry.failures] == [("wrong", "register")]
     assert "wrong" not in registry.plugins
     assert registry.get("controller", "still").plugin == "good"
+
+
+def test_the_five_registrars_are_one_generic_registrar() -> None:
+    kinds = {api.BackendRegistrar: (api.BackendContext, api.Backend),
+             api.PerturbationRegistrar: (api.PerturbationContext, api.Perturbation),
+             api.ControllerRegistrar: (api.ControllerContext, api.Controller),
+             api.TextureSetRegistrar: (api.TextureSetContext, api.TextureSet),
+             api.ExecutorRegistrar: (api.ExecutorContext, api.Executor)}
+    for alias, arguments in kinds.items():
+        assert typing.get_origin(alias) is api.Registrar and typing.get_args(alias) == arguments
+
+
+class ArgumentForAController:
+    __name__ = "argued"
+
+    @staticmethod
+    @hookimpl
+    def vbench_register_controllers(register: ControllerRegistrar) -> None:
+        register("argued", lambda params, context: None, params=NoParams, argument="path")
+
+
+def test_only_a_texture_set_takes_an_argument() -> None:
+    registry = load_registry([ArgumentForAController()], entry_points=False)
+    assert [f.error for f in registry.failures] == [
+        "ComponentError: plugin argued: controller 'argued': argument 'path' is not a field "
+        "of NoParams"]
