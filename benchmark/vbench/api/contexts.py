@@ -19,10 +19,9 @@ TextureResolver = Callable[[str], TextureSet]
 
 def no_texture_sets(reference: str) -> TextureSet:
     """The resolver of a context built without one: every texture set is unknown."""
-    raise ComponentError(f"texture set '{reference}' cannot be loaded here: this backend's "
-                         "context has no texture sets (BackendContext.textures; the core "
-                         "passes the job's registry, vbench.components.texture_set the "
-                         "installed plugins')")
+    raise ComponentError(f"texture set '{reference}' cannot be loaded here: the backend was "
+                         "built with a BackendContext without texture sets (give it "
+                         "textures=vbench.components.texture_set for the installed plugins')")
 
 
 @dataclass(frozen=True)
