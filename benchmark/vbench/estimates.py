@@ -55,7 +55,7 @@ def fit_rates(runs: Iterable[RunRow], source: str) -> Rates:
     for run in runs:
         iterations = _iterations(run)
         if run.status == "finished" and run.duration_s is not None and iterations > 0:
-            samples[run.config["controller"]["name"], run.backend].append(
+            samples[run.config.controller.name, run.backend].append(
                 run.duration_s / iterations)
     return Rates({pair: statistics.median(values) for pair, values in samples.items()}, source)
 

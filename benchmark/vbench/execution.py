@@ -41,7 +41,7 @@ from vbench.numerics import cpu_label, numerics_label
 from vbench.observation import Eyes, ScheduledPerturbation
 from vbench.plugins import ComponentSpec, Registry, default_registry
 from vbench.protocol import PhaseRecord, ProgressCallback, make_schedule, run_phase
-from vbench.recovery import Schedule, recovery_metrics, schedule_events
+from vbench.recovery import recovery_metrics, schedule_events
 from vbench.schedules import ramped
 from vbench.schema import TrainConfig
 from vbench.textures import load_texture_set
@@ -103,11 +103,12 @@ def build_components(job: JobSpec, registry: Registry, restoring: bool = False) 
             spec = registry.get("perturbation", item.name)
             params = _prepared(item.params, index, restoring)
             build = _perturbation_builder(spec, backend, stream, index)
-            rebuild = None if item.ramp is None else (
-                lambda value, build=build, params=params, ramp=item.ramp:
+            ramp = item.schedule.ramp
+            rebuild = None if ramp is None else (
+                lambda value, build=build, params=params, ramp=ramp:
                 build(ramped(params, ramp, value)))
-            perturbations.append(ScheduledPerturbation(item.name, build(params), item.onset,
-                                                       item.offset, item.ramp, rebuild))
+            perturbations.append(ScheduledPerturbation(item.name, build(params), item.schedule,
+                                                       rebuild))
         controller_spec = registry.get("controller", job.controller.name)
         controller: Controller = _checked(controller_spec.build(
             _prepared(job.controller.params, index, restoring),
@@ -214,10 +215,7 @@ def _train_metrics(record: PhaseRecord, config: TrainConfig) -> dict[str, float]
 def _recovery_metrics(job: JobSpec, record: PhaseRecord) -> dict[str, float]:
     """How the controller recovered from insults that strike or go mid-training."""
     config = job.protocol.train
-    events = schedule_events(
-        Schedule(item.onset, item.offset,
-                 None if item.ramp is None else item.ramp.iterations)
-        for item in job.perturbations)
+    events = schedule_events(item.schedule for item in job.perturbations)
     if not events.any:
         return {}
     return recovery_metrics(record.errors, config.stimulus_period, config.ame_window, events)

@@ -16,7 +16,7 @@ import numpy as np
 from vbench.api import COMMAND_PROBE
 from vbench.grouping import group_runs, natural_key
 from vbench.metrics import block_means, stimulus_errors, training_curve
-from vbench.recovery import PRE_STIMULI, Events, first_stimulus_at, stored_events
+from vbench.recovery import PRE_STIMULI, Events, first_stimulus_at, schedule_events
 from vbench.results import ResultStore, RunRow
 
 
@@ -143,7 +143,7 @@ def recovery_curves(store: ResultStore, runs: Sequence[RunRow], path: Path, titl
     Line = tuple[str, np.ndarray, np.ndarray, int, int | None]
     panels: dict[tuple[str, str], list[Line]] = {}
     for _, condition, controller, group in group_runs(run for run in runs if run.trained):
-        events = stored_events(group[0].config["perturbations"])
+        events = schedule_events(item.schedule for item in group[0].config.perturbations)
         if not events.any:
             continue
         train = group[0].protocol.train

@@ -16,7 +16,7 @@ def natural_key(text: str) -> list[object]:
 
 def variant(run: RunRow) -> str:
     """A hash of a run's config but for its seed: runs pool only if it matches."""
-    return digest({key: value for key, value in run.config.items() if key != "seed"})[:8]
+    return digest(run.config.without_seed())[:8]
 
 
 def group_runs(runs: Iterable[RunRow]) -> list[tuple[str, str, str, list[RunRow]]]:

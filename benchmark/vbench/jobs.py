@@ -2,13 +2,12 @@
 
 A :class:`JobSpec` carries every component with its validated parameters. It is
 serialised only for its key and the results store, by :meth:`JobSpec.canonical`: the
-JSON form whose hash is the job's identity (so a rerun finds what is done).
+JSON form whose hash is the job's identity (so a rerun finds what is done), in the form
+of its ``key_version`` (:mod:`vbench.job_record`, which also reads it back).
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -16,26 +15,11 @@ from typing import Any
 import numpy as np
 
 from vbench.api import Params
-from vbench.schema import ProtocolConfig, RampConfig
-
-#: Protocol fields added after keys were first published, with the behaviour jobs had
-#: before them: left out of the canonical form while they hold it, so those jobs keep
-#: their keys, and put back when a stored form is read. (The test's ``texture_draw``
-#: defaults to "cycle" now: new test jobs carry it, and their keys changed with it.)
-OMITTED_WHEN_DEFAULT: dict[str, dict[str, object]] = {
-    "train": {"enabled": True, "texture_draw": "replacement"},
-    "test": {"texture_draw": "replacement"},
-}
-
-
-def canonical_json(value: Any) -> str:
-    """The one JSON text of a canonical form (sorted keys, no spaces)."""
-    return json.dumps(value, sort_keys=True, separators=(",", ":"))
-
-
-def digest(value: Any, length: int = 20) -> str:
-    """A stable hash of a canonical form."""
-    return hashlib.sha256(canonical_json(value).encode()).hexdigest()[:length]
+from vbench.job_record import KEY_VERSION, versioned_form
+from vbench.job_record import canonical_json as canonical_json
+from vbench.job_record import digest as digest
+from vbench.schedules import InsultSchedule
+from vbench.schema import ProtocolConfig
 
 
 @dataclass(frozen=True)
@@ -51,31 +35,12 @@ class Configured:
 
 @dataclass(frozen=True)
 class PerturbationChoice(Configured):
-    """A right-camera insult and its schedule: on from ``onset``, off from ``offset``
-    (None: never), and a parameter ``ramp`` (None: constant).
+    """A right-camera insult and its schedule."""
 
-    ``offset`` and ``ramp`` were added after keys were published: they enter the
-    canonical form only when set, so every earlier job keeps its key.
-    """
-
-    onset: int = 0
-    offset: int | None = None
-    ramp: RampConfig | None = None
+    schedule: InsultSchedule = field(default_factory=InsultSchedule)
 
     def canonical(self) -> dict[str, Any]:
-        form = {**super().canonical(), "onset": self.onset}
-        if self.offset is not None:
-            form["offset"] = self.offset
-        if self.ramp is not None:
-            form["ramp"] = self.ramp.model_dump(mode="json")
-        return form
-
-    @classmethod
-    def stored(cls, name: str, params: Params, entry: dict[str, Any]) -> PerturbationChoice:
-        """A choice from its stored canonical form (what it leaves out: the default)."""
-        ramp = entry.get("ramp")
-        return cls(name, params, entry["onset"], entry.get("offset"),
-                   None if ramp is None else RampConfig.model_validate(ramp))
+        return {**super().canonical(), **self.schedule.to_json()}
 
 
 @dataclass(frozen=True)
@@ -149,25 +114,6 @@ class SeedChoice:
         return {"root": self.root, "index": self.index}
 
 
-def canonical_protocol(protocol: ProtocolConfig) -> dict[str, Any]:
-    """The protocol's JSON form, without the fields :data:`OMITTED_WHEN_DEFAULT` names."""
-    dump = protocol.model_dump(mode="json")
-    for phase, omitted in OMITTED_WHEN_DEFAULT.items():
-        for key, value in omitted.items():
-            if dump[phase].get(key) == value:
-                del dump[phase][key]
-    return dump
-
-
-def stored_protocol(dump: dict[str, Any]) -> ProtocolConfig:
-    """A stored canonical protocol, typed: what it leaves out means the old behaviour."""
-    phases = {phase: dict(dump.get(phase, {})) for phase in ("train", "test")}
-    for phase, omitted in OMITTED_WHEN_DEFAULT.items():
-        for key, value in omitted.items():
-            phases[phase].setdefault(key, value)
-    return ProtocolConfig.model_validate({**dump, **phases})
-
-
 @dataclass(frozen=True)
 class ConditionSpec:
     """What a condition resolves to: every section but the seed, validated."""
@@ -191,14 +137,18 @@ class JobSpec:
     perturbations: tuple[PerturbationChoice, ...]
     controller: ControllerChoice
     seed: SeedChoice
+    key_version: int = KEY_VERSION
 
     def canonical(self) -> dict[str, Any]:
-        """The job as JSON data: what its key hashes and the store keeps."""
-        return {"scenario": self.scenario, "condition": self.condition,
-                "backend": self.backend.canonical(), "textures": self.textures.canonical(),
-                "protocol": canonical_protocol(self.protocol),
-                "perturbations": [p.canonical() for p in self.perturbations],
-                "controller": self.controller.canonical(), "seed": self.seed.canonical()}
+        """The job as JSON data in the form of its key version: what its key hashes and
+        the store keeps."""
+        return versioned_form({
+            "key_version": self.key_version, "scenario": self.scenario,
+            "condition": self.condition, "backend": self.backend.canonical(),
+            "textures": self.textures.canonical(),
+            "protocol": self.protocol.model_dump(mode="json"),
+            "perturbations": [p.canonical() for p in self.perturbations],
+            "controller": self.controller.canonical(), "seed": self.seed.canonical()})
 
     @cached_property
     def key(self) -> str:

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from vbench.api import Backend, Box, Perturbation, StereoFrame
-from vbench.schedules import change_points
-from vbench.schema import RampConfig
+from vbench.schedules import InsultSchedule, change_points
 
 EMPTY = np.zeros((0, 0), dtype=np.float32)
 
@@ -21,25 +20,21 @@ Rebuild = Callable[[float], Perturbation]
 
 @dataclass(frozen=True)
 class ScheduledPerturbation:
-    """A perturbation and its schedule: it acts from ``onset`` until ``offset`` (None:
-    to the end); a ``ramp`` has ``rebuild`` make it anew at each of the ramp's values."""
+    """A perturbation and its schedule; a schedule's ramp has ``rebuild`` make it anew at
+    each of the ramp's values."""
 
     name: str
     perturbation: Perturbation
-    onset: int = 0
-    offset: int | None = None
-    ramp: RampConfig | None = None
+    schedule: InsultSchedule = field(default_factory=InsultSchedule)
     rebuild: Rebuild | None = None
 
     def __post_init__(self) -> None:
-        if self.ramp is not None and self.rebuild is None:
+        if self.schedule.ramp is not None and self.rebuild is None:
             raise ValueError(f"perturbation '{self.name}': a ramp needs a rebuild")
 
     def acts_at(self, iteration: int | None) -> bool:
         """Whether it acts at a training iteration (None: the test, after training)."""
-        if iteration is None:
-            return self.offset is None
-        return self.onset <= iteration and (self.offset is None or iteration < self.offset)
+        return self.schedule.acts_at(iteration)
 
 
 @dataclass(frozen=True)
@@ -74,9 +69,10 @@ class Eyes:
                              if item.acts_at(iteration))
         for index in self._active:
             item = self.scheduled[index]
-            if item.ramp is None or item.rebuild is None:
+            ramp = item.schedule.ramp
+            if ramp is None or item.rebuild is None:
                 continue
-            value = item.ramp.value_at(iteration)
+            value = ramp.value_at(iteration)
             if value != self._values[index]:
                 self._current[index] = item.rebuild(value)
                 self._values[index] = value
@@ -84,8 +80,7 @@ class Eyes:
 
     def change_points(self, period: int, total: int) -> set[int]:
         """The training iterations at which :meth:`set_iteration` must be called."""
-        return change_points(((item.onset, item.offset, item.ramp) for item in self.scheduled),
-                             period, total)
+        return change_points((item.schedule for item in self.scheduled), period, total)
 
     @property
     def active(self) -> tuple[Perturbation, ...]:

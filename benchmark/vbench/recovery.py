@@ -23,13 +23,13 @@ A stimulus belongs after an event if its measured (last) iteration is at or afte
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from vbench.metrics import stimulus_errors
+from vbench.schedules import InsultSchedule
 
 #: How many stimuli before an event set the level to recover to.
 PRE_STIMULI = 1000
@@ -57,26 +57,7 @@ class Events:
         return self.onset is not None or self.offset is not None
 
 
-@dataclass(frozen=True)
-class Schedule:
-    """One perturbation's timing: its onset, offset and ramp span (iterations)."""
-
-    onset: int = 0
-    offset: int | None = None
-    ramp: tuple[int, int] | None = None
-
-    @property
-    def change_starts(self) -> int:
-        """The first iteration at which it changes the images or starts to drift."""
-        return self.onset if self.ramp is None else max(self.onset, self.ramp[0])
-
-    @property
-    def change_ends(self) -> int:
-        """The iteration from which it keeps its final value."""
-        return self.onset if self.ramp is None else max(self.onset, self.ramp[1])
-
-
-def schedule_events(schedules: Iterable[Schedule]) -> Events:
+def schedule_events(schedules: Iterable[InsultSchedule]) -> Events:
     """The first onset after iteration 0 (where it settles) and the first offset."""
     items = list(schedules)
     starting = [item for item in items if item.change_starts > 0]
@@ -86,15 +67,6 @@ def schedule_events(schedules: Iterable[Schedule]) -> Events:
     onset = min(item.change_starts for item in starting)
     settled = max(item.change_ends for item in starting if item.change_starts == onset)
     return Events(onset, min(offsets, default=None), None if settled == onset else settled)
-
-
-def stored_events(perturbations: Iterable[Mapping[str, Any]]) -> Events:
-    """The events of a job's stored perturbations (its canonical form)."""
-    return schedule_events(
-        Schedule(entry.get("onset", 0), entry.get("offset"),
-                 None if (ramp := entry.get("ramp")) is None else
-                 (int(ramp["iterations"][0]), int(ramp["iterations"][1])))
-        for entry in perturbations)
 
 
 def first_stimulus_at(iteration: int, period: int) -> int:

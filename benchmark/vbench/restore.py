@@ -11,6 +11,7 @@ from typing import Any
 
 from vbench.errors import ComponentError
 from vbench.execution import STATE_FILE, Components, build_components
+from vbench.job_record import StoredComponent, StoredJob
 from vbench.jobs import (
     Configured,
     ControllerChoice,
@@ -26,31 +27,39 @@ from vbench.textures import texture_choice
 
 def stored_job(run: RunRow, registry: Registry) -> JobSpec:
     """The job of a stored run, every component's parameters validated again."""
-    config = run.config
+    return job_of(run.config, run.job_key, f"run {run.id}", registry)
 
-    def configured(kind: Kind, entry: dict[str, Any], location: str) -> Configured:
-        spec = registry.get(kind, entry["name"])
-        return Configured(entry["name"], spec.parse(entry["params"], location))
 
-    backend = configured("backend", config["backend"], "backend")
+def job_of(stored: StoredJob, key: str, name: str, registry: Registry) -> JobSpec:
+    """A stored job's :class:`JobSpec` (``name`` in messages), every component's
+    parameters validated again; its key must still be ``key``."""
+
+    def configured(kind: Kind, entry: StoredComponent, location: str) -> Configured:
+        spec = registry.get(kind, entry.name)
+        return Configured(entry.name, spec.parse(entry.params, location))
+
+    backend = configured("backend", stored.backend, "backend")
     perturbations = tuple(
-        PerturbationChoice.stored(found.name, found.params, entry)
-        for index, entry in enumerate(config["perturbations"])
+        PerturbationChoice(found.name, found.params, entry.schedule)
+        for index, entry in enumerate(stored.perturbations)
         for found in [configured("perturbation", entry, f"perturbations.{index}")])
-    controller = configured("controller", config["controller"], "controller")
-    textures = TextureChoices(texture_choice(registry, config["textures"]["train"],
-                                             "textures.train"),
-                              texture_choice(registry, config["textures"]["test"],
-                                             "textures.test"))
-    job = JobSpec(config["scenario"], config["condition"], backend, textures,
-                  run.protocol, perturbations,
-                  ControllerChoice(controller.name, controller.params,
-                                   config["controller"]["label"]),
-                  SeedChoice(config["seed"]["root"], config["seed"]["index"]))
-    if job.key != run.job_key:
-        raise ComponentError(f"run {run.id}: its components no longer read back as they were "
+    controller = configured("controller", stored.controller, "controller")
+    textures = TextureChoices(*(texture_choice(registry, _reference(stored, role),
+                                               f"textures.{role}")
+                                for role in ("train", "test")))
+    job = JobSpec(stored.scenario, stored.condition, backend, textures, stored.protocol,
+                  perturbations, ControllerChoice(controller.name, controller.params,
+                                                  stored.controller.label),
+                  SeedChoice(stored.root_seed, stored.seed_index), stored.key_version)
+    if job.key != key:
+        raise ComponentError(f"{name}: its components no longer read back as they were "
                              f"stored (a plugin's parameters changed?)")
     return job
+
+
+def _reference(stored: StoredJob, role: str) -> str | dict[str, Any]:
+    reference = stored.textures.reference(role)
+    return reference if isinstance(reference, str) else reference.to_json()
 
 
 @contextmanager

@@ -1,10 +1,10 @@
 """The results store: one embedded SQLite file.
 
 A run row holds the job's identity (its key: a hash of the resolved config), the
-full config, the versions of every plugin, the git revision, status (finished or
-failed), metrics and timing; series (zlib-compressed arrays) and artifacts (files)
-hang off it. Every write commits at once, so a crash loses no finished run. A job
-has a row once it has ended.
+full config (read back as a typed :class:`~vbench.job_record.StoredJob`), the versions
+of every plugin, the git revision, status (finished or failed), metrics and timing;
+series (zlib-compressed arrays) and artifacts (files) hang off it. Every write commits
+at once, so a crash loses no finished run. A job has a row once it has ended.
 
 A job about to run is first claimed (table ``claims``: the claiming process's host and
 pid, and a heartbeat it renews), so several ``vbench run`` processes on one database
@@ -29,7 +29,8 @@ from typing import Any
 import numpy as np
 
 from vbench.errors import VbenchError
-from vbench.jobs import JobResult, JobSpec, Provenance, stored_protocol
+from vbench.job_record import KEY_VERSION, KEY_VERSIONS, StoredJob, decode_job
+from vbench.jobs import JobResult, JobSpec, Provenance
 from vbench.schema import ProtocolConfig
 
 SCHEMA_VERSION = 2
@@ -100,7 +101,7 @@ class RunRow:
     seed_index: int
     status: str
     metrics: dict[str, float]
-    config: dict[str, Any]
+    config: StoredJob
     versions: dict[str, str]
     timing: dict[str, float]
     git_revision: str | None
@@ -113,8 +114,8 @@ class RunRow:
 
     @property
     def protocol(self) -> ProtocolConfig:
-        """The run's protocol, typed (the stored form leaves out what defaults)."""
-        return stored_protocol(self.config["protocol"])
+        """The run's protocol."""
+        return self.config.protocol
 
     @property
     def trained(self) -> bool:
@@ -142,7 +143,10 @@ def _gone(host: str, pid: int, heartbeat: float, now: float) -> bool:
 
 
 class ResultStore:
-    """Reads and writes runs in one SQLite database file."""
+    """Reads and writes runs in one SQLite database file; its jobs are keyed at
+    ``key_version`` (a new file: :data:`~vbench.job_record.KEY_VERSION`)."""
+
+    key_version: int
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
@@ -176,11 +180,19 @@ class ResultStore:
             with self._db:
                 self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema', ?)",
                                  (str(SCHEMA_VERSION),))
+                self._db.execute("INSERT OR IGNORE INTO meta VALUES ('key_version', ?)",
+                                 (str(KEY_VERSION),))
             row = self._db.execute(query).fetchone()
         version = row[0]
         if int(version) != SCHEMA_VERSION:
             raise VbenchError(f"{self.path}: results schema {version}, this vbench reads "
                               f"{SCHEMA_VERSION}")
+        keys = self._db.execute("SELECT value FROM meta WHERE key = 'key_version'").fetchone()
+        # a database from before key versions has no such row: its jobs are keyed at 1
+        self.key_version = 1 if keys is None else int(keys[0])
+        if self.key_version not in KEY_VERSIONS:
+            raise VbenchError(f"{self.path}: its jobs are keyed at version {self.key_version}, "
+                              f"this vbench knows {', '.join(map(str, KEY_VERSIONS))}")
 
     def close(self) -> None:
         self._db.close()
@@ -244,6 +256,9 @@ class ResultStore:
                                  "job_key")]
 
     def _upsert(self, job: JobSpec, provenance: Provenance, **columns: Any) -> int:
+        if job.key_version != self.key_version:
+            raise VbenchError(f"{self.path}: its jobs are keyed at version {self.key_version}, "
+                              f"not {job.key_version} ({job.title})")
         values = {
             "job_key": job.key, "scenario": job.scenario,
             "scenario_file": provenance.scenario_file, "condition_id": job.condition,
@@ -310,7 +325,7 @@ class ResultStore:
             query += " WHERE " + " AND ".join(clauses)
         query += " ORDER BY scenario, condition_id, controller, seed_index, id"
         return [RunRow(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7],
-                       json.loads(row[8] or "{}"), json.loads(row[9]),
+                       json.loads(row[8] or "{}"), decode_job(json.loads(row[9])),
                        json.loads(row[10] or "{}"), json.loads(row[11] or "{}"), row[12],
                        row[13], row[14], row[15], row[16], row[17], row[18])
                 for row in self._db.execute(query, args)]

@@ -207,7 +207,7 @@ def run_scenarios(scenarios: Sequence[Scenario], store: ResultStore, registry: R
     provenances: dict[str, Provenance] = {}
     revision = git_revision()
     for scenario in scenarios:
-        jobs = scenario.jobs()
+        jobs = scenario.jobs(store.key_version)
         mine = [job for job in jobs if job.key not in finished]
         summary.total += len(jobs)
         summary.skipped += len(jobs) - len(mine)

@@ -9,9 +9,7 @@ stable ids, and lets each plugin validate its own ``params``. Any problem become
 from __future__ import annotations
 
 import copy
-import hashlib
 import itertools
-import json
 import re
 import tomllib
 from collections.abc import Callable, Sequence
@@ -24,6 +22,7 @@ from pydantic import ValidationError
 from vbench import schedules, startfiles
 from vbench.dotted import deep_merge, flatten, parse_assignment, set_dotted
 from vbench.errors import ComponentError, ScenarioError
+from vbench.job_record import KEY_VERSION, KEY_VERSIONS, variant_label
 from vbench.jobs import (
     ConditionSpec,
     Configured,
@@ -35,6 +34,7 @@ from vbench.jobs import (
     TextureSetChoice,
 )
 from vbench.plugins import Kind, Registry
+from vbench.schedules import InsultSchedule
 from vbench.schema import CONDITION_SECTIONS, ComponentConfig, EvalConfig, ScenarioDocument
 from vbench.textures import load_texture_set, texture_choice
 from vbench.validation import describe_errors, did_you_mean
@@ -44,11 +44,19 @@ DEFAULT_CONDITION = "default"
 
 @dataclass(frozen=True)
 class Condition:
-    """A point of the scenario's grid: its id, what it changed, and what it resolves to."""
+    """A point of the scenario's grid: its id, what it changed, and what it resolves to.
+
+    ``ids`` holds its id at every key version (they differ only where a swept value's
+    label is hashed); ``id`` is the current one.
+    """
 
     id: str
     assignments: dict[str, Any]
     spec: ConditionSpec
+    ids: dict[int, str] = field(default_factory=dict)
+
+    def id_at(self, key_version: int) -> str:
+        return self.ids.get(key_version, self.id)
 
 
 @dataclass(frozen=True)
@@ -64,13 +72,14 @@ class Scenario:
     overrides: tuple[str, ...] = field(default=())
     warnings: tuple[str, ...] = field(default=())
 
-    def jobs(self) -> list[JobSpec]:
-        """Every job, in a stable order: condition, controller, seed."""
-        return [JobSpec(scenario=self.name, condition=condition.id,
+    def jobs(self, key_version: int = KEY_VERSION) -> list[JobSpec]:
+        """Every job keyed at ``key_version``, in a stable order: condition, controller,
+        seed."""
+        return [JobSpec(scenario=self.name, condition=condition.id_at(key_version),
                         backend=condition.spec.backend, textures=condition.spec.textures,
                         protocol=condition.spec.protocol,
                         perturbations=condition.spec.perturbations, controller=controller,
-                        seed=SeedChoice(self.seed, index))
+                        seed=SeedChoice(self.seed, index), key_version=key_version)
                 for condition in self.conditions
                 for controller in condition.spec.controllers
                 for index in range(controller.seeds or self.seeds)]
@@ -123,7 +132,8 @@ def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<s
     seen: set[str] = set()
     problems: list[str] = []
     warnings: list[str] = []
-    for condition_id, assignments, condition_raw in _expand(raw, document, source):
+    for ids, assignments, condition_raw in _expand(raw, document, source):
+        condition_id = ids[KEY_VERSION]
         where = f" [condition {condition_id}]"
         if condition_id in seen:
             raise ScenarioError(f"{source}{where}: two conditions share the id "
@@ -135,7 +145,7 @@ def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<s
         except _Problems as exc:
             problems.extend(f"{source}{where}: {line}" for line in exc.lines)
             continue
-        conditions.append(Condition(condition_id, assignments, resolved))
+        conditions.append(Condition(condition_id, assignments, resolved, ids))
         warnings.extend(f"{source}: {line}" for line in noted)
     if problems:
         raise ScenarioError("\n".join(_dedupe(problems)))
@@ -172,8 +182,9 @@ def _name_from(source: str) -> str:
 # --- conditions and sweeps -------------------------------------------------------------
 
 def _expand(raw: dict[str, Any], document: ScenarioDocument,
-            source: str) -> list[tuple[str, dict[str, Any], dict[str, Any]]]:
-    """(condition id, assignments, raw document) for every point of the grid."""
+            source: str) -> list[tuple[dict[int, str], dict[str, Any], dict[str, Any]]]:
+    """(condition id at every key version, assignments, raw document) for every point of
+    the grid."""
     base = {key: value for key, value in raw.items() if key not in ("sweep", "conditions")}
     named = _named_conditions(document.conditions, source) or [(None, {})]
     grid = _sweep_grid(raw.get("sweep", {}), source)
@@ -185,12 +196,12 @@ def _expand(raw: dict[str, Any], document: ScenarioDocument,
                 set_dotted(condition, key, copy.deepcopy(value))
             except ScenarioError as exc:
                 raise ScenarioError(f"{source}: sweep: {exc}") from None
-        sweep_id = _sweep_id(point)
-        condition_id = ",".join(part for part in (named_id, sweep_id) if part)
+        ids = {version: ",".join(part for part in (named_id, _sweep_id(point, version))
+                                 if part) or DEFAULT_CONDITION for version in KEY_VERSIONS}
         changed = {key: value for key, value, _ in point}
         if named_id:
             changed = {"condition": named_id, **changed}
-        points.append((condition_id or DEFAULT_CONDITION, changed, condition))
+        points.append((ids, changed, condition))
     return points
 
 
@@ -213,7 +224,11 @@ def _named_conditions(conditions: list[dict[str, Any]],
     return named
 
 
-def _sweep_grid(sweep: dict[str, Any], source: str) -> list[list[tuple[str, Any, str]]]:
+#: A swept value's label at every key version.
+Labels = dict[int, str]
+
+
+def _sweep_grid(sweep: dict[str, Any], source: str) -> list[list[tuple[str, Any, Labels]]]:
     axes = []
     for key, values in flatten(sweep):
         if key.split(".")[0] in ("scenario", "sweep", "conditions"):
@@ -221,22 +236,24 @@ def _sweep_grid(sweep: dict[str, Any], source: str) -> list[list[tuple[str, Any,
                                 f"the sweep or the conditions")
         if not isinstance(values, list) or not values:
             raise ScenarioError(f"{source}: sweep.{key}: expected a non-empty list of values")
-        labels = [_format_value(value) for value in values]
-        if len(set(labels)) < len(labels):  # two values read alike: tell them apart by hash
-            labels = [_digest_label(v) if labels.count(label) > 1 else label
-                      for v, label in zip(values, labels, strict=True)]
+        readable = [_format_value(value) for value in values]
+        alike = len(set(readable)) < len(readable)  # tell values that read alike apart
+        labels = [{version: _format_value(value, version) if not alike or
+                   readable.count(label) == 1 else variant_label(value, version)
+                   for version in KEY_VERSIONS}
+                  for value, label in zip(values, readable, strict=True)]
         axes.append([(key, value, label) for value, label in zip(values, labels, strict=True)])
     return [list(point) for point in itertools.product(*axes)] if axes else [[]]
 
 
-def _sweep_id(point: list[tuple[str, Any, str]]) -> str:
+def _sweep_id(point: list[tuple[str, Any, Labels]], key_version: int) -> str:
     """``angle=2,sigma=4``: the last named segment of each key, or all of it if ambiguous."""
     shorts = [next((s for s in reversed(key.split(".")) if not s.isdigit()), key)
               for key, _, _ in point]
     parts = []
-    for (key, _, value), short in zip(point, shorts, strict=True):
+    for (key, _, labels), short in zip(point, shorts, strict=True):
         name = short if shorts.count(short) == 1 else key
-        parts.append(f"{name}={value}")
+        parts.append(f"{name}={labels[key_version]}")
     return ",".join(parts)
 
 
@@ -244,7 +261,7 @@ def _sweep_id(point: list[tuple[str, Any, str]]) -> str:
 LABEL_LENGTH = 40
 
 
-def _format_value(value: Any) -> str:
+def _format_value(value: Any, key_version: int = KEY_VERSION) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int | float):
@@ -258,18 +275,13 @@ def _format_value(value: Any) -> str:
     if isinstance(value, list) and not value:
         return "none"
     if isinstance(value, list) and all(isinstance(v, dict) and "name" in v for v in value):
-        return "+".join(_component_slug(v) for v in value)
-    return _digest_label(value)
+        return "+".join(_component_slug(v, key_version) for v in value)
+    return variant_label(value, key_version)
 
 
-def _digest_label(value: Any) -> str:
-    # the first 8 hex digits of the SHA-1 of Python's default JSON form: part of job keys
-    return hashlib.sha1(json.dumps(value, sort_keys=True).encode()).hexdigest()[:8]
-
-
-def _component_slug(component: dict[str, Any]) -> str:
+def _component_slug(component: dict[str, Any], key_version: int) -> str:
     params = component.get("params", {})
-    values = "-".join(_format_value(v) for v in params.values()
+    values = "-".join(_format_value(v, key_version) for v in params.values()
                       if isinstance(v, int | float | str))
     return f"{component['name']}{values}"
 
@@ -325,8 +337,8 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
         found = None if ramp_problems else configured(
             "perturbation", location, schedules.with_ramp_end(insult))
         if found is not None:
-            perturbations.append(PerturbationChoice(found.name, found.params, insult.onset,
-                                                    insult.offset, insult.ramp))
+            perturbations.append(PerturbationChoice(found.name, found.params,
+                                                    InsultSchedule.of(insult)))
         problems += schedules.timing_problems(insult, document.protocol.train, location)
     controllers = []
     for index, controller in enumerate(document.controllers):

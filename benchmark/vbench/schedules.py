@@ -1,5 +1,7 @@
 """Insult schedules: when a perturbation acts (onset, offset) and how a ramp sets one of
-its parameters over training; the checks a scenario's schedules must pass.
+its parameters over training (:class:`InsultSchedule`, the one type every stage uses:
+the scenario file, the job, its stored form, the eyes and the recovery metrics); the
+checks a scenario's schedules must pass.
 
 The test phase sees each insult as training leaves it: on unless its offset came (an
 offset always falls within training), a ramped parameter at its end value.
@@ -8,16 +10,64 @@ offset always falls within training), a ramped parameter at its end value.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from pydantic import ValidationError
 
 from vbench.api import Params
 from vbench.errors import ComponentError
-from vbench.plugins import Registry
 from vbench.schema import PerturbationConfig, RampConfig, TrainConfig
 from vbench.validation import describe_errors
 
+if TYPE_CHECKING:
+    from vbench.plugins import Registry
+
 NUMERIC = (int, float)
+
+
+@dataclass(frozen=True)
+class InsultSchedule:
+    """When a right-camera insult acts: from training iteration ``onset``, until
+    ``offset`` (None: never removed), with one parameter ``ramp``-ed over training (None:
+    constant)."""
+
+    onset: int = 0
+    offset: int | None = None
+    ramp: RampConfig | None = None
+
+    @classmethod
+    def of(cls, insult: PerturbationConfig) -> InsultSchedule:
+        """The schedule a scenario file's insult gives."""
+        return cls(insult.onset, insult.offset, insult.ramp)
+
+    @classmethod
+    def from_json(cls, entry: dict[str, Any]) -> InsultSchedule:
+        """From a stored form's ``onset``/``offset``/``ramp`` (absent: the default)."""
+        ramp = entry.get("ramp")
+        return cls(int(entry.get("onset", 0)), entry.get("offset"),
+                   None if ramp is None else RampConfig.model_validate(ramp))
+
+    def to_json(self) -> dict[str, Any]:
+        """Every field, explicit (None as null)."""
+        return {"onset": self.onset, "offset": self.offset,
+                "ramp": None if self.ramp is None else self.ramp.model_dump(mode="json")}
+
+    def acts_at(self, iteration: int | None) -> bool:
+        """Whether it acts at a training iteration (None: the test, after training)."""
+        if iteration is None:
+            return self.offset is None
+        return self.onset <= iteration and (self.offset is None or iteration < self.offset)
+
+    @property
+    def change_starts(self) -> int:
+        """The first iteration at which it changes the images or starts to drift."""
+        return self.onset if self.ramp is None else max(self.onset, self.ramp.iterations[0])
+
+    @property
+    def change_ends(self) -> int:
+        """The iteration from which it keeps its final value."""
+        return self.onset if self.ramp is None else max(self.onset, self.ramp.iterations[1])
 
 
 def ramp_caster(model: type[Params], param: str) -> Callable[[float], float | int]:
@@ -100,14 +150,14 @@ def timing_problems(insult: PerturbationConfig, train: TrainConfig, location: st
     return problems
 
 
-def change_points(schedules: Iterable[tuple[int, int | None, RampConfig | None]],
-                  period: int, total: int) -> set[int]:
-    """The training iterations at which the insults' state changes, given each one's
-    (onset, offset, ramp): onsets, offsets, and the start of every stimulus while a ramp
-    moves (a ramp's value is updated per stimulus, so the changes are bounded by the
-    stimuli and the eyes never change within one, but at an onset or offset)."""
+def change_points(schedules: Iterable[InsultSchedule], period: int, total: int) -> set[int]:
+    """The training iterations at which the insults' state changes: onsets, offsets,
+    and the start of every stimulus while a ramp moves (a ramp's value is updated per
+    stimulus, so the changes are bounded by the stimuli and the eyes never change within
+    one, but at an onset or offset)."""
     points: set[int] = set()
-    for onset, offset, ramp in schedules:
+    for schedule in schedules:
+        onset, offset, ramp = schedule.onset, schedule.offset, schedule.ramp
         points.add(onset)
         if offset is not None:
             points.add(offset)

@@ -98,12 +98,12 @@ def _plugins(runs: list[RunRow], registry: Registry) -> list[PluginVersion]:
     used: set[str] = set()
     for run in runs:
         config = run.config
-        components: list[tuple[Kind, str]] = [("backend", config["backend"]["name"]),
-                      ("controller", config["controller"]["name"]),
-                      *(("perturbation", item["name"]) for item in config["perturbations"])]
+        components: list[tuple[Kind, str]] = [("backend", config.backend.name),
+                      ("controller", config.controller.name),
+                      *(("perturbation", item.name) for item in config.perturbations)]
         for role in ("train", "test"):
-            texture = config["textures"][role]
-            name = texture if isinstance(texture, str) else texture["name"]
+            texture = config.textures.reference(role)
+            name = texture if isinstance(texture, str) else texture.name
             components.append(("texture_set", name.partition(":")[0]))
         for kind, name in components:
             used.add(registry.get(kind, name).plugin)
@@ -164,7 +164,7 @@ def build_submission(store: ResultStore, registry: Registry, scenario: str | Non
                      for item in store.artifact_names(run.id)]
         entries.append(SubmittedRun(
             job_key=run.job_key, condition=run.condition, controller=run.controller,
-            seed_index=run.seed_index, config=run.config,
+            seed_index=run.seed_index, config=run.config.form(),
             metrics={key: _number(value) for key, value in sorted(metrics.items())},
             artifacts=artifacts, start_files=_start_files(run, registry),
             finished_at=run.finished_at, duration_s=run.duration_s))

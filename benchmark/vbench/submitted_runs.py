@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from vbench.errors import VbenchError
+from vbench.job_record import decode_job
 from vbench.results import RunRow
 from vbench.submission import SubmissionRecord, read_submission
 
@@ -39,12 +40,13 @@ def record_runs(record: SubmissionRecord) -> list[RunRow]:
                 **record.provenance.libraries,
                 **{p.name: f"{p.distribution} {p.version}" for p in record.plugins}}
     return [RunRow(index, entry.job_key, record.scenario.name, entry.condition,
-                   entry.controller, str(entry.config["backend"]["name"]), entry.seed_index,
-                   "finished", {k: _metric(v) for k, v in entry.metrics.items()}, entry.config,
+                   entry.controller, stored.backend.name, entry.seed_index,
+                   "finished", {k: _metric(v) for k, v in entry.metrics.items()}, stored,
                    versions, {}, record.vbench.git_revision, None, entry.duration_s,
                    entry.finished_at, host=f"submitted by {record.submitter}",
                    scenario_file=record.scenario.file)
-            for index, entry in enumerate(record.runs, start=1)]
+            for index, entry in enumerate(record.runs, start=1)
+            for stored in [decode_job(entry.config)]]
 
 
 def read_folder(folder: Path) -> list[SubmittedScenario]:

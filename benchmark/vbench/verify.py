@@ -20,13 +20,13 @@ import numpy as np
 from vbench.api import JobOutcome
 from vbench.errors import ComponentError, VbenchError
 from vbench.execution import execute
+from vbench.job_record import decode_job
 from vbench.jobs import JobResult, JobSpec
 from vbench.leaderboard import CHECKPOINTS
 from vbench.metrics import training_curve
 from vbench.numerics import cpu_label, numerics_label
 from vbench.plugins import Registry
-from vbench.restore import stored_job
-from vbench.results import RunRow
+from vbench.restore import job_of
 from vbench.runner import ExecutorChoice, make_executor
 from vbench.submission import SubmissionRecord, SubmittedRun, Verification, sha256_bytes
 from vbench.submit import now
@@ -98,15 +98,10 @@ class Outcome:
         return not self.diffs and not self.failures
 
 
-def _run_row(entry: SubmittedRun) -> RunRow:
-    return RunRow(0, entry.job_key, str(entry.config["scenario"]), entry.condition,
-                  entry.controller, str(entry.config["backend"]["name"]), entry.seed_index,
-                  "finished", {}, entry.config, {}, {}, None, None, None, None)
-
-
 def _job(entry: SubmittedRun, registry: Registry) -> JobSpec:
     try:
-        return stored_job(_run_row(entry), registry)
+        return job_of(decode_job(entry.config), entry.job_key, f"run {entry.job_key}",
+                      registry)
     except ComponentError as exc:
         raise VbenchError(f"run {entry.job_key}: {exc}") from None
 
@@ -152,7 +147,7 @@ def trusting_runs(record: SubmissionRecord) -> list[str]:
     """The runs whose controller would run code from a file (``trust_code = true``)."""
     return [f"{run.condition} / {run.controller} / seed {run.seed_index}"
             for run in record.runs
-            if run.config["controller"].get("params", {}).get("trust_code") is True]
+            if decode_job(run.config).controller.params.get("trust_code") is True]
 
 
 def verify(record: SubmissionRecord, registry: Registry, seeds: int,

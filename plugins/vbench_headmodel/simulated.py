@@ -3,19 +3,9 @@ them), and the camera, head model and vergence range those give."""
 
 from __future__ import annotations
 
-from typing import Any
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
-from pydantic import (
-    Field,
-    SerializationInfo,
-    SerializerFunctionWrapHandler,
-    ValidationInfo,
-    field_validator,
-    model_serializer,
-    model_validator,
-)
-
-from vbench.api import SCENE_PARAM, CameraModel, ComponentError, Params, Scene
+from vbench.api import CameraModel, ComponentError, Params, Scene
 from vbench_headmodel import HeadModel
 
 
@@ -60,15 +50,6 @@ class SimulatedHeadParams(Params):
         if problems:
             raise ValueError("; ".join(problems))
         return scene
-
-    @model_serializer(mode="wrap")
-    def _dump(self, handler: SerializerFunctionWrapHandler, info: SerializationInfo
-              ) -> dict[str, Any]:
-        """No scene, no ``scene`` key: the jobs of the stimulus plane keep their keys."""
-        dump: dict[str, Any] = handler(self)
-        if self.scene is None:
-            dump.pop(SCENE_PARAM, None)
-        return dump
 
 
 def simulated_head(backend: str, params: SimulatedHeadParams, head: HeadModel | None

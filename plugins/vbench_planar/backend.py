@@ -48,7 +48,7 @@ class PlanarParams(Params):
         "minification (mipmap), a blend of the two nearest (trilinear), or always the "
         "full-resolution texture (full: aliases beyond ~1 m)")
     scene: None = Field(
-        None, exclude=True, description="not supported: planar renders one fronto-parallel "
+        None, description="not supported: planar renders one fronto-parallel "
         "plane; a scene of objects needs backend 'mujoco' or 'pybullet'")
 
     @field_validator("scene", mode="before")

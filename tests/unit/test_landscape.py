@@ -10,6 +10,7 @@ import pytest
 from vbench.api import ControllerContext, TextureSet
 from vbench.landscape import Landscape, offsets_from_text, probe_landscape, settling_offset
 from vbench.observation import Eyes, ScheduledPerturbation
+from vbench.schedules import InsultSchedule
 from vbench_classic import Correlation, CorrelationParams
 from vbench_perturbations import CameraRotation
 from vbench_planar import PlanarBackend
@@ -65,7 +66,8 @@ def test_offsets_are_from_the_compensated_target_and_unreachable_ones_are_nan(
         holdout: TextureSet) -> None:
     backend = PlanarBackend()
     controller = correlation()
-    pan = ScheduledPerturbation("pan", CameraRotation(backend.camera, pan_deg=2.0), onset=10**9)
+    pan = ScheduledPerturbation("pan", CameraRotation(backend.camera, pan_deg=2.0),
+                                InsultSchedule(10**9))
     eyes = Eyes(backend, [pan], controller.observation_size)
     offsets = np.array([-6.0, 0.0])  # at 2 m the target is ~2 + 2 deg: -6 is beyond parallel
     found = probe_landscape(backend, eyes, controller, holdout, [2.0], offsets)

@@ -13,6 +13,7 @@ from support import measure_shift
 from vbench.api import Box, CameraModel
 from vbench.geometry import apply_homography
 from vbench.observation import Eyes, ScheduledPerturbation
+from vbench.schedules import InsultSchedule
 from vbench_perturbations import AngleParams, BlurParams, CameraRotation, GaussianBlur
 from vbench_perturbations.blur import gaussian_kernel
 from vbench_perturbations.warp import warp_cubic
@@ -192,7 +193,8 @@ def test_perturbations_compose_in_order(backend: PlanarBackend) -> None:
 
 
 def test_onset_switches_a_perturbation_on(backend: PlanarBackend) -> None:
-    eyes = Eyes(backend, [ScheduledPerturbation("blur", GaussianBlur(4.0), onset=100)], (32, 32))
+    eyes = Eyes(backend, [ScheduledPerturbation("blur", GaussianBlur(4.0), InsultSchedule(100))],
+                (32, 32))
     eyes.set_iteration(99)
     sharp = eyes.observe().right
     eyes.set_iteration(100)

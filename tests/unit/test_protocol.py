@@ -8,6 +8,7 @@ import pytest
 from vbench.api import Controller, StereoFrame
 from vbench.observation import Eyes, ScheduledPerturbation
 from vbench.protocol import make_schedule, run_phase
+from vbench.schedules import InsultSchedule
 from vbench.schema import EvalConfig, TrainConfig
 from vbench_perturbations import CameraRotation
 from vbench_planar import PlanarBackend
@@ -107,7 +108,7 @@ def test_phase_records_the_error_before_each_action(natural) -> None:  # type: i
 def test_a_perturbation_strikes_at_its_onset_and_acts_throughout_the_test(natural) -> None:  # type: ignore[no-untyped-def]
     backend = PlanarBackend()
     pan = CameraRotation(backend.camera, pan_deg=3.0)
-    eyes = Eyes(backend, [ScheduledPerturbation("pan", pan, onset=25)], (16, 16))
+    eyes = Eyes(backend, [ScheduledPerturbation("pan", pan, InsultSchedule(25))], (16, 16))
     schedule = make_schedule(TrainConfig(iterations=40), len(natural), np.random.default_rng(2))
     record = run_phase(backend, eyes, Scripted([0.0]), natural, schedule, training=True)
     shift = record.raw_errors - record.errors  # target - alpha*
@@ -127,14 +128,3 @@ def test_progress_is_reported(natural) -> None:  # type: ignore[no-untyped-def]
     run_phase(backend, Eyes(backend, [], None), Scripted([0.0]), natural, schedule,
               training=True, progress=lambda done, total: seen.append((done, total)))
     assert seen[0] == (1, 1200) and seen[-1] == (1200, 1200) and len(seen) == 4
-
-
-def test_a_stored_protocol_without_the_draw_field_read_back_as_the_old_draw() -> None:
-    from vbench.jobs import canonical_protocol, stored_protocol
-    from vbench.schema import ProtocolConfig
-
-    old = ProtocolConfig.model_validate({"test": {"texture_draw": "replacement"}})
-    form = canonical_protocol(old)
-    assert "texture_draw" not in form["test"] and "texture_draw" not in form["train"]
-    assert stored_protocol(form) == old
-    assert stored_protocol(canonical_protocol(ProtocolConfig())).test.texture_draw == "cycle"

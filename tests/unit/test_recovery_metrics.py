@@ -7,14 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from vbench.recovery import (
-    Events,
-    Schedule,
-    recovery_metrics,
-    schedule_events,
-    stored_events,
-    window_means,
-)
+from vbench.recovery import Events, recovery_metrics, schedule_events, window_means
+from vbench.schedules import InsultSchedule as Schedule
+from vbench.schema import RampConfig
 
 PERIOD, WINDOW = 10, 500  # 50 stimuli
 
@@ -81,15 +76,16 @@ def test_no_events_no_metrics_and_the_events_of_a_schedule() -> None:
     assert recovery_metrics(series((100, 1.0)), PERIOD, WINDOW, Events()) == {}
     assert schedule_events([Schedule(0), Schedule(300), Schedule(200, 900)]) == Events(200, 900)
     assert schedule_events([Schedule(0)]) == Events() and not Events().any
-    assert stored_events([{"onset": 0, "offset": 50}, {"onset": 10}]) == Events(10, 50)
+    assert schedule_events([Schedule(0, 50), Schedule(10)]) == Events(10, 50)
 
 
 def test_a_ramp_strikes_where_it_starts_and_settles_where_it_ends() -> None:
-    ramp = {"param": "angle", "values": [0.0, 4.0], "iterations": [500, 1500]}
-    assert stored_events([{"onset": 0, "ramp": ramp}]) == Events(500, None, 1500)
-    assert stored_events([{"onset": 800, "ramp": ramp}]) == Events(800, None, 1500)
-    assert stored_events([{"onset": 2000, "ramp": ramp}]) == Events(2000)  # a step by then
-    assert schedule_events([Schedule(0, None, (0, 900))]) == Events()  # drifts from the start
+    ramp = RampConfig(param="angle", values=(0.0, 4.0), iterations=(500, 1500))
+    assert schedule_events([Schedule(0, None, ramp)]) == Events(500, None, 1500)
+    assert schedule_events([Schedule(800, None, ramp)]) == Events(800, None, 1500)
+    assert schedule_events([Schedule(2000, None, ramp)]) == Events(2000)  # a step by then
+    early = RampConfig(param="angle", values=(0.0, 4.0), iterations=(0, 900))
+    assert schedule_events([Schedule(0, None, early)]) == Events()  # drifts from the start
 
 
 def test_a_drift_recovers_from_the_end_of_its_ramp() -> None:

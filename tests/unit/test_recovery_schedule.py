@@ -17,7 +17,7 @@ from vbench.protocol import make_schedule, run_phase
 from vbench.restore import stored_job
 from vbench.results import ResultStore
 from vbench.scenario import load_scenario
-from vbench.schedules import change_points
+from vbench.schedules import InsultSchedule, change_points
 from vbench.schema import EvalConfig, RampConfig, TrainConfig
 from vbench_perturbations import CameraRotation
 from vbench_planar import PlanarBackend
@@ -62,9 +62,9 @@ def test_a_ramp_is_linear_between_its_iterations_and_flat_outside() -> None:
 
 def test_change_points_cover_onsets_offsets_and_each_stimulus_of_a_ramp() -> None:
     ramp = RampConfig(param="angle", values=(0.0, 1.0), iterations=(15, 42))
-    assert change_points([(5, 70, None), (0, None, ramp)], 10, 100) == {
+    assert change_points([InsultSchedule(5, 70), InsultSchedule(0, None, ramp)], 10, 100) == {
         0, 5, 70, 20, 30, 40, 50}
-    assert change_points([(0, None, None), (200, None, None)], 10, 100) == {0}
+    assert change_points([InsultSchedule(0), InsultSchedule(200)], 10, 100) == {0}
 
 
 # --- validation ----------------------------------------------------------------------------
@@ -116,13 +116,16 @@ def test_a_ramp_of_an_integer_parameter_is_rounded() -> None:
 
 def test_new_keys_stay_out_of_the_canonical_form_until_set(tmp_path: Path,
                                                            registry: Registry) -> None:
-    plain = load(tmp_path, registry, insult("onset = 100\nparams = { angle = 2.0 }")).jobs()[0]
+    """In a version-1 key; version 2 names them always."""
+    plain = load(tmp_path, registry, insult("onset = 100\nparams = { angle = 2.0 }")).jobs(1)[0]
     assert set(plain.canonical()["perturbations"][0]) == {"name", "params", "onset"}
+    clean = load(tmp_path, registry, insult("onset = 100\nparams = { angle = 2.0 }")).jobs()[0]
+    assert clean.canonical()["perturbations"][0]["offset"] is None
     off = load(tmp_path, registry, insult("onset = 100\noffset = 500\nparams = { angle = 2.0 }")
-               ).jobs()[0]
+               ).jobs(1)[0]
     assert off.canonical()["perturbations"][0]["offset"] == 500 and off.key != plain.key
     ramp = load(tmp_path, registry, insult(
-        'ramp = { param = "angle", values = [0, 2], iterations = [0, 800] }')).jobs()[0]
+        'ramp = { param = "angle", values = [0, 2], iterations = [0, 800] }')).jobs(1)[0]
     stored = ramp.canonical()["perturbations"][0]
     assert stored["params"] == {"angle": 2.0}  # the end value, so the plugin validates
     assert stored["ramp"] == {"param": "angle", "values": [0.0, 2.0], "iterations": [0, 800]}
@@ -156,7 +159,7 @@ class Still(Controller):
 def test_an_offset_removes_the_insult_in_training_and_in_the_test(natural) -> None:  # type: ignore[no-untyped-def]
     backend = PlanarBackend()
     pan = CameraRotation(backend.camera, pan_deg=3.0)
-    eyes = Eyes(backend, [ScheduledPerturbation("pan", pan, onset=25, offset=62)], (16, 16))
+    eyes = Eyes(backend, [ScheduledPerturbation("pan", pan, InsultSchedule(25, 62))], (16, 16))
     schedule = make_schedule(TrainConfig(iterations=100), len(natural), np.random.default_rng(2))
     record = run_phase(backend, eyes, Still(), natural, schedule, training=True)
     shift = record.raw_errors - record.errors  # target - alpha*: the pan's share
@@ -177,7 +180,8 @@ def test_a_ramp_rebuilds_the_insult_once_per_stimulus(natural) -> None:  # type:
         return CameraRotation(backend.camera, pan_deg=value)
 
     ramp = RampConfig(param="angle", values=(0.0, 4.0), iterations=(20, 100))
-    item = ScheduledPerturbation("pan", rebuild(4.0), ramp=ramp, rebuild=rebuild)
+    item = ScheduledPerturbation("pan", rebuild(4.0), InsultSchedule(ramp=ramp),
+                                 rebuild=rebuild)
     built.clear()
     eyes = Eyes(backend, [item], (16, 16))
     schedule = make_schedule(TrainConfig(iterations=150), len(natural), np.random.default_rng(2))

@@ -44,7 +44,8 @@ def test_a_finished_run_round_trips(tmp_path: Path) -> None:
                 run.status) == ("demo", "default", "random", "planar", 0, "finished")
         assert run.metrics == {"ame_final": 0.5} and run.git_revision == "abc"
         assert run.timing == {"train_s": 1.2}
-        assert run.config["seed"] == {"root": 7, "index": 0}
+        assert (run.config.root_seed, run.config.seed_index) == (7, 0)
+        assert run.config.form() == make_job().canonical() and run.config.key == run.job_key
         np.testing.assert_array_equal(store.series(run.id, "train/error"),
                                       series["train/error"])
         assert store.series_names(run.id) == ["train/error"]

@@ -322,10 +322,10 @@ def test_every_shipped_scenario_keeps_its_published_job_keys(registry: Registry,
 
     old_draw = ['protocol.test.texture_draw="replacement"']
     for name, pinned in PUBLISHED_KEYS.items():
-        keys = [job.key for job in load_scenario(SCENARIOS / name, registry, old_draw).jobs()]
+        keys = [job.key for job in load_scenario(SCENARIOS / name, registry, old_draw).jobs(1)]
         assert hashlib.sha256(",".join(keys).encode()).hexdigest()[:16] == pinned, name
     for name, pinned in CYCLING_TEST_KEYS.items():
-        keys = [job.key for job in load_scenario(SCENARIOS / name, registry).jobs()]
+        keys = [job.key for job in load_scenario(SCENARIOS / name, registry).jobs(1)]
         assert hashlib.sha256(",".join(keys).encode()).hexdigest()[:16] == pinned, name
 
 
@@ -379,15 +379,15 @@ def test_job_keys_stay_what_stored_runs_were_keyed_by(registry: Registry,
     holds it); a new config key with a default must leave it alone."""
     from support import SCENARIOS
 
-    first = load_scenario(SCENARIOS / "control.toml", registry).jobs()[0]
+    first = load_scenario(SCENARIOS / "control.toml", registry).jobs(1)[0]
     assert first.canonical()["protocol"]["test"]["texture_draw"] == "cycle"
     (old,) = [job for job in load_scenario(SCENARIOS / "control.toml", registry,
                                            ['protocol.test.texture_draw="replacement"']
-                                           ).jobs() if job.seed.index == 0]
+                                           ).jobs(1) if job.seed.index == 0]
     assert old.key == "1856586d889b4455a8aa"
     assert "enabled" not in old.canonical()["protocol"]["train"]
     assert "texture_draw" not in old.canonical()["protocol"]["test"]
-    retest = load_scenario(SCENARIOS / "control_under_insults.toml", registry).jobs()[0]
+    retest = load_scenario(SCENARIOS / "control_under_insults.toml", registry).jobs(1)[0]
     assert retest.canonical()["protocol"]["train"]["enabled"] is False
 
 
@@ -406,7 +406,7 @@ def test_a_test_only_scenario_ignores_the_onsets(tmp_path: Path, registry: Regis
     path = tmp_path / "s.toml"
     path.write_text(textwrap.dedent(text.format(enabled="false")))
     (job,) = load_scenario(path, registry).jobs()  # in the test every insult is on
-    assert job.perturbations[0].onset == 5000
+    assert job.perturbations[0].schedule.onset == 5000
     path.write_text(textwrap.dedent(text.format(enabled="true")))
     with pytest.raises(ScenarioError, match=r"perturbations\.0\.onset: 5000 is not before"):
         load_scenario(path, registry)
@@ -437,9 +437,13 @@ def test_swept_strings_get_readable_ids_and_hashes_only_when_they_must(
     from vbench.scenario import _format_value, _sweep_grid
 
     (axis,) = zip(*_sweep_grid({"a": ["p/q", "p:q", "z/" * 30]}, "s"), strict=True)
-    labels = [label for _, _, label in axis]
-    assert len(set(labels)) == 3 and all(re.fullmatch(r"[0-9a-f]{8}", x) for x in labels[:2])
-    assert _format_value("z/" * 30) == labels[2] and re.fullmatch(r"[0-9a-f]{8}", labels[2])
+    for version in (1, 2):  # version 1: SHA-1, as stored; version 2: SHA-256
+        labels = [label[version] for _, _, label in axis]
+        assert len(set(labels)) == 3 and all(re.fullmatch(r"[0-9a-f]{8}", x)
+                                             for x in labels[:2])
+        assert _format_value("z/" * 30, version) == labels[2]
+        assert re.fullmatch(r"[0-9a-f]{8}", labels[2])
+    assert [label[1] for _, _, label in axis] != [label[2] for _, _, label in axis]
 
 
 def test_a_test_too_short_for_its_set_is_warned_about(tmp_path: Path,

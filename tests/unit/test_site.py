@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
+from vbench.job_record import StoredPerturbation
 from vbench.metrics import Estimate, bootstrap_mean
+from vbench.schedules import InsultSchedule
 from vbench.site.aggregates import performance_profile, probability_of_improvement
 from vbench.site.overview import Condition, by_condition, entries, grid
 from vbench.site.pages import interval_bar
@@ -24,13 +27,17 @@ from vbench.site.records import (
 
 
 def test_insult_labels_name_the_insult_and_its_schedule() -> None:
+    def insult(name: str, params: dict[str, Any], onset: int = 0, offset: int | None = None
+               ) -> StoredPerturbation:
+        return StoredPerturbation(name, params, InsultSchedule(onset, offset))
+
     assert insult_label([]) == "clean"
-    assert insult_label([{"name": "tilt", "params": {"angle": 2.0}, "onset": 0}]) == "tilt 2"
-    assert insult_label([{"name": "blur", "params": {"sigma": 4}},
-                         {"name": "roll", "params": {"angle": 5.0}}]) == "blur 4 + roll 5"
-    assert insult_label([{"name": "tilt", "params": {"angle": 2.0}, "onset": 100_000,
-                          "offset": 200_000}]) == "tilt 2 from 100k to 200k"
-    assert insult_label([{"name": "rotation", "params": {"tilt": 1.0, "roll": 2.0}}]
+    assert insult_label([insult("tilt", {"angle": 2.0})]) == "tilt 2"
+    assert insult_label([insult("blur", {"sigma": 4}),
+                         insult("roll", {"angle": 5.0})]) == "blur 4 + roll 5"
+    assert insult_label([insult("tilt", {"angle": 2.0}, 100_000, 200_000)]
+                        ) == "tilt 2 from 100k to 200k"
+    assert insult_label([insult("rotation", {"tilt": 1.0, "roll": 2.0})]
                         ) == "rotation roll=2 tilt=1"
 
 

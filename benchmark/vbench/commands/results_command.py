@@ -137,7 +137,7 @@ def _show(run: RunRow) -> None:
              f"job key {run.job_key}; backend {run.backend}; git revision "
              f"{run.git_revision or 'unknown'}; ended {run.finished_at or '?'}"
              + (f" after {run.duration_s:.1f} s" if run.duration_s is not None else ""),
-             "", "configuration:", json.dumps(run.config, indent=2, sort_keys=True)]
+             "", "configuration:", json.dumps(run.config.form(), indent=2, sort_keys=True)]
     if run.metrics:
         lines += ["", "metrics:"] + [f"  {name} = {value:.6g}" for name, value in
                                      sorted(run.metrics.items())]

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from vbench.grouping import group_runs
+from vbench.job_record import StoredPerturbation, TextureReference
 from vbench.leaderboard import Row, table_columns
 from vbench.metrics import LEARNED_PREFIX, Estimate
 from vbench.results import RunRow
@@ -85,35 +86,33 @@ def _iterations(count: int) -> str:
     return f"{count // 1000}k" if count >= 1000 and count % 1000 == 0 else str(count)
 
 
-def insult_label(perturbations: Sequence[dict[str, Any]]) -> str:
+def insult_label(perturbations: Sequence[StoredPerturbation]) -> str:
     """A short name of a run's insults: ``clean``, ``tilt 2``, ``blur 4 + roll 5``; one
     that strikes or ends mid-training, or ramps, says so (``tilt 2 from 100k to 200k``)."""
     if not perturbations:
         return "clean"
     parts = []
     for entry in perturbations:
-        numbers = {key: value for key, value in entry.get("params", {}).items()
+        numbers = {key: value for key, value in entry.params.items()
                    if isinstance(value, int | float) and not isinstance(value, bool)}
         if len(numbers) == 1:
-            part = f"{entry['name']} {next(iter(numbers.values())):g}"
+            part = f"{entry.name} {next(iter(numbers.values())):g}"
         else:
-            part = entry["name"] + "".join(f" {key}={value:g}"
-                                           for key, value in sorted(numbers.items()))
-        if entry.get("ramp"):
+            part = entry.name + "".join(f" {key}={value:g}"
+                                        for key, value in sorted(numbers.items()))
+        schedule = entry.schedule
+        if schedule.ramp is not None:
             part += " ramped"
-        if entry.get("onset"):
-            part += f" from {_iterations(int(entry['onset']))}"
-        if entry.get("offset") is not None:
-            part += f" to {_iterations(int(entry['offset']))}"
+        if schedule.onset:
+            part += f" from {_iterations(schedule.onset)}"
+        if schedule.offset is not None:
+            part += f" to {_iterations(schedule.offset)}"
         parts.append(part)
     return " + ".join(parts)
 
 
-def _texture_reference(entry: Any) -> str:
-    if isinstance(entry, dict):
-        argument = entry.get("argument")
-        return f"{entry['name']}:{argument}" if argument else str(entry["name"])
-    return str(entry)
+def _texture_reference(entry: TextureReference) -> str:
+    return entry if isinstance(entry, str) else entry.name
 
 
 def _description(runs: Iterable[RunRow]) -> str:
@@ -161,10 +160,10 @@ def scenario_record(name: str, rows: Sequence[Row], runs: Sequence[RunRow],
         config = first.config
         records.append(RowRecord(
             condition=row.condition, controller=row.controller,
-            plugin=str(config["controller"]["name"]), backend=row.backend,
-            insult=insult_label(config.get("perturbations", [])),
-            train_textures=_texture_reference(config["textures"]["train"]),
-            test_textures=_texture_reference(config["textures"]["test"]),
+            plugin=config.controller.name, backend=row.backend,
+            insult=insult_label(config.perturbations),
+            train_textures=_texture_reference(config.textures.train),
+            test_textures=_texture_reference(config.textures.test),
             trained=first.trained,
             cells={**row.cells, **{f"{LEARNED_PREFIX}{k}": v for k, v in row.learned.items()}},
             runs=tuple(RunScores(run.seed_index, {

@@ -215,13 +215,14 @@ def test_planar_refuses_a_scene_naming_the_key(registry: Registry) -> None:
     spec = registry.get("backend", "planar")
     with pytest.raises(ComponentError, match=r"backend\.params\.scene: planar renders one"):
         spec.parse({"scene": scene("box")}, "backend.params")
-    assert "scene" not in spec.validate({}).model_dump(mode="json")
+    assert spec.validate({}).model_dump(mode="json")["scene"] is None
 
 
 @pytest.mark.parametrize("model", [MujocoParams, PybulletParams])
 def test_a_scene_is_in_the_key_only_when_there_is_one(model: type[MujocoParams]) -> None:
+    """In a version-1 key only (the clean form of version 2 always names it)."""
     plain = model().model_dump(mode="json")
-    assert "scene" not in plain
+    assert plain["scene"] is None
     scened = model.model_validate({"scene": scene("box")})
     assert digest(scened.model_dump(mode="json")) != digest(plain)
     assert model.model_validate(scened.model_dump(mode="json")) == scened
