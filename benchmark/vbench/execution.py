@@ -22,6 +22,7 @@ from typing import TypeVar
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from vbench import metrics_catalog as catalog
 from vbench import startfiles
 from vbench.api import (
     Backend,
@@ -182,8 +183,8 @@ def run_job(job: JobSpec, reporter: JobReporter | None = None,
             test = run_phase(backend, eyes, controller, test_set, test_schedule,
                              training=False, progress=progress("test"))
             metrics.update(evaluation_metrics(test.errors, test_config.stimulus_period))
-            metrics["test_median_raw"] = evaluation_metrics(
-                test.raw_errors, test_config.stimulus_period)["test_median"]
+            metrics[catalog.TEST_MEDIAN_RAW.name] = evaluation_metrics(
+                test.raw_errors, test_config.stimulus_period)[catalog.TEST_MEDIAN.name]
             metrics.update(_action_metrics("test", test))
             series.update(_series("test", test))
         metrics.update(learned_metrics(controller))
@@ -208,7 +209,7 @@ def _train_metrics(record: PhaseRecord, config: TrainConfig) -> dict[str, float]
                                config.tail_stimuli)
     raw = training_metrics(record.raw_errors, config.stimulus_period, config.ame_window,
                            config.tail_stimuli)
-    metrics["ame_final_raw"] = raw["ame_final"]
+    metrics[catalog.AME_FINAL_RAW.name] = raw[catalog.AME_FINAL.name]
     return metrics
 
 
@@ -223,9 +224,9 @@ def _recovery_metrics(job: JobSpec, record: PhaseRecord) -> dict[str, float]:
 
 def _action_metrics(phase: str, record: PhaseRecord) -> dict[str, float]:
     """How often the controller's commands were clipped, and how absurd the worst was."""
-    out = {f"{phase}_clipped_actions": float(record.clipped)}
+    out = {catalog.clipped_actions(phase).name: float(record.clipped)}
     if record.beyond_range:
-        out[f"{phase}_actions_beyond_range"] = float(record.beyond_range)
+        out[catalog.actions_beyond_range(phase).name] = float(record.beyond_range)
         out[f"{phase}_largest_change_deg"] = record.largest_change_deg
     return out
 

@@ -12,22 +12,20 @@ import io
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 
+from vbench import metrics_catalog as catalog
 from vbench.grouping import group_runs, natural_key
 from vbench.metrics import LEARNED_PREFIX, Estimate, bootstrap_mean, training_curve
 from vbench.results import ResultStore, RunRow
 
 #: Training iterations at which the AME curve is reported (if the run is that long).
-CHECKPOINTS = (10_000, 50_000)
+CHECKPOINTS = catalog.CHECKPOINTS
 #: Recovery after an insult's onset or offset mid-training (vbench.recovery); only
 #: scenarios with such a schedule have them, so other tables keep their columns.
-RECOVERY_COLUMNS = ("pre_onset", "peak_after_onset", "recovery_stimuli", "recovered",
-                    "pre_offset", "peak_after_offset", "recovery_after_offset",
-                    "recovered_after_offset")
+RECOVERY_COLUMNS = catalog.names(catalog.RECOVERY)
 #: Columns a seed may lack by what it did (a seed that never recovered has no recovery
 #: time): they do not count against how many seeds a row pools.
-SOMETIMES_MISSING = frozenset({"recovery_stimuli", "recovery_after_offset"})
-COLUMNS = ("ame_final", "tail_mean", "tail_median", "test_median", "test_q1", "test_q3",
-           "ame_final_raw", "test_median_raw", *RECOVERY_COLUMNS)
+SOMETIMES_MISSING = frozenset(catalog.names(catalog.SOMETIMES_MISSING))
+COLUMNS = catalog.names(catalog.LEADERBOARD)
 
 
 @dataclass
@@ -55,7 +53,7 @@ def checkpoint_values(store: ResultStore, run: RunRow) -> dict[str, float]:
     values = {}
     for iteration in CHECKPOINTS:
         if iteration < train.iterations:  # the end is ame_final
-            values[f"ame_{iteration // 1000}k"] = float(curve[iteration // period - 1])
+            values[catalog.checkpoint(iteration).name] = float(curve[iteration // period - 1])
     return values
 
 
@@ -76,7 +74,7 @@ def rows_of(finished: Iterable[RunRow],
         row = Row(scenario, condition, controller, runs[0].backend,
                   sorted(r.seed_index for r in runs))
         per_run = [dict(r.metrics, **checkpoints(r)) for r in runs]
-        for name in (*[f"ame_{c // 1000}k" for c in CHECKPOINTS], *COLUMNS):
+        for name in (*[catalog.checkpoint(c).name for c in CHECKPOINTS], *COLUMNS):
             row.cells[name] = bootstrap_mean([m.get(name, float("nan")) for m in per_run])
         for name in {key for m in per_run for key in m if key.startswith(LEARNED_PREFIX)}:
             row.learned[name.removeprefix(LEARNED_PREFIX)] = bootstrap_mean(
@@ -91,7 +89,7 @@ def rows_of(finished: Iterable[RunRow],
 
 def table_columns(rows: Sequence[Row]) -> list[str]:
     """The metric columns that at least one row has a value for."""
-    names = [f"ame_{c // 1000}k" for c in CHECKPOINTS] + list(COLUMNS)
+    names = [catalog.checkpoint(c).name for c in CHECKPOINTS] + list(COLUMNS)
     return [n for n in names if any(row.cells[n].count for row in rows)]
 
 

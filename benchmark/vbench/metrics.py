@@ -13,8 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vbench import metrics_catalog as catalog
+
 #: The prefix under which a run's metrics keep its controller's ``summary()``.
-LEARNED_PREFIX = "learned/"
+LEARNED_PREFIX = catalog.LEARNED.prefix
 BOOTSTRAP_SAMPLES = 4000
 
 
@@ -70,15 +72,15 @@ def training_metrics(errors: np.ndarray, period: int, window_iterations: int,
     per_stimulus = stimulus_errors(errors, period)
     curve = training_curve(errors, period, window_iterations)
     tail = per_stimulus[-tail_stimuli:]
-    return {"ame_final": float(curve[-1]), "tail_mean": float(tail.mean()),
-            "tail_median": float(np.median(tail))}
+    return {catalog.AME_FINAL.name: float(curve[-1]), catalog.TAIL_MEAN.name: float(tail.mean()),
+            catalog.TAIL_MEDIAN.name: float(np.median(tail))}
 
 
 def evaluation_metrics(errors: np.ndarray, period: int) -> dict[str, float]:
     """Box statistics of the last-iteration errors of each test stimulus, and of all."""
-    stats = {f"test_{key}": value for key, value in
+    stats = {catalog.TEST_BOX[key].name: value for key, value in
              box_stats(stimulus_errors(errors, period)).items()}
-    stats["test_median_all"] = float(np.median(np.abs(errors)))
+    stats[catalog.TEST_MEDIAN_ALL.name] = float(np.median(np.abs(errors)))
     return stats
 
 

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vbench import metrics_catalog as catalog
 from vbench.metrics import stimulus_errors
 from vbench.schedules import InsultSchedule
 
@@ -35,9 +36,8 @@ from vbench.schedules import InsultSchedule
 PRE_STIMULI = 1000
 #: How close to that level the windowed error must come back.
 RECOVERY_FACTOR = 1.5
-ONSET_NAMES = ("pre_onset", "peak_after_onset", "recovery_stimuli", "recovered")
-OFFSET_NAMES = ("pre_offset", "peak_after_offset", "recovery_after_offset",
-                "recovered_after_offset")
+ONSET_NAMES = catalog.names(catalog.RECOVERY_ONSET)
+OFFSET_NAMES = catalog.names(catalog.RECOVERY_OFFSET)
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from rich.console import Console
 from rich.markup import escape
 
 import vbench
+from vbench import metrics_catalog as catalog
 from vbench.api import Executor, ExecutorContext, JobOutcome, Params
 from vbench.errors import ComponentError, StorageError, VbenchError
 from vbench.execution import execute
@@ -29,7 +30,7 @@ from vbench.progress import progress_view
 from vbench.results import ResultStore
 from vbench.scenario import Scenario
 
-HEADLINE_METRICS = ("ame_final", "tail_median", "test_median")
+HEADLINE_METRICS = catalog.names(catalog.HEADLINE)
 #: How often a run renews its claims on the jobs in flight, seconds.
 HEARTBEAT_S = 15.0
 
@@ -274,7 +275,7 @@ def _store_result(store: ResultStore, job: JobSpec, result: JobResult,
 
 def _warn_absurd_actions(console: Console, job: JobSpec, result: JobResult) -> None:
     """Once per run: a controller asked for changes wider than the whole vergence range."""
-    count = sum(result.metrics.get(f"{phase}_actions_beyond_range", 0.0)
+    count = sum(result.metrics.get(catalog.actions_beyond_range(phase).name, 0.0)
                 for phase in ("train", "test"))
     if count:
         largest = max(result.metrics.get(f"{phase}_largest_change_deg", 0.0)

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vbench import metrics_catalog as catalog
 from vbench.api import JobOutcome
 from vbench.errors import ComponentError, VbenchError
 from vbench.execution import execute
@@ -127,7 +128,7 @@ def _rerun_metrics(job: JobSpec, result: JobResult) -> dict[str, float]:
                                train.ame_window)
         for iteration in CHECKPOINTS:
             if iteration < train.iterations:
-                metrics[f"ame_{iteration // 1000}k"] = float(
+                metrics[catalog.checkpoint(iteration).name] = float(
                     curve[iteration // train.stimulus_period - 1])
     return metrics
 

@@ -15,11 +15,11 @@ from rich.table import Table
 from vbench.commands.options import db_option
 from vbench.durations import Cost, costs, wall_clock_bound_s
 from vbench.errors import VbenchError
-from vbench.leaderboard import COLUMNS as METRIC_COLUMNS
+from vbench.metrics_catalog import RESULTS_TABLE, names
 from vbench.results import ResultStore, RunRow
 
 COLUMNS = ("id", "scenario", "condition", "controller", "backend", "seed", "status")
-METRICS = METRIC_COLUMNS[:6]
+METRICS = names(RESULTS_TABLE)
 
 
 def row_dict(run: RunRow, metric_names: tuple[str, ...] = METRICS) -> dict[str, Any]:

@@ -14,12 +14,13 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from vbench import metrics_catalog as catalog
 from vbench.grouping import natural_key
 from vbench.metrics import Estimate
 from vbench.site.paper import PaperValue, paper_values
 from vbench.site.records import RowRecord, ScenarioRecord
 
-HEADLINE_METRIC = "test_median"
+HEADLINE_METRIC = catalog.SITE_KEY[0].name
 PREFERRED = ("control", "random_baseline", "pan_sweep", "blur_sweep", "roll_sweep",
              "tilt_sweep", "classic_blur", "classic_roll", "classic_tilt", "classic_pan",
              "backends", "backends_trained", "ppo")

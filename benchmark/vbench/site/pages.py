@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from matplotlib import colormaps
 
+from vbench import metrics_catalog as catalog
 from vbench.leaderboard import RECOVERY_COLUMNS
 from vbench.metrics import Estimate
 from vbench.site.aggregates import Profile
@@ -24,11 +25,13 @@ from vbench.site.records import Provenance, RowRecord, ScenarioRecord
 AXIS_LOW, AXIS_HIGH = 0.01, 20.0
 #: What a missing value sorts as (after every real error).
 MISSING_SORT = "1e9"
-KEY_COLUMNS = ("test_median", "tail_mean", "ame_final")
+KEY_COLUMNS = catalog.names(catalog.SITE_KEY)
 COLUMN_TITLES = {
-    "test_median": "test median", "test_q1": "test Q1", "test_q3": "test Q3",
-    "tail_mean": "tail mean", "tail_median": "tail median", "ame_final": "AME at the end",
+    catalog.TEST_MEDIAN.name: "test median", catalog.TEST_Q1.name: "test Q1",
+    catalog.TEST_Q3.name: "test Q3", catalog.TAIL_MEAN.name: "tail mean",
+    catalog.TAIL_MEDIAN.name: "tail median", catalog.AME_FINAL.name: "AME at the end",
 }
+TEST = catalog.TEST_MEDIAN.name
 
 e = html.escape
 
@@ -104,8 +107,8 @@ def scenario_href(name: str) -> str:
 def ranking_card(condition: Condition, ranked: Sequence[Entry]) -> str:
     rows = []
     for rank, entry in enumerate(ranked, start=1):
-        paper = headline(entry.paper, "test_median")
-        same_metric = paper if paper is not None and paper.metric == "test_median" else None
+        paper = headline(entry.paper, TEST)
+        same_metric = paper if paper is not None and paper.metric == TEST else None
         rows.append(
             f'<tr><td data-sort="{rank}">{rank}</td>'
             f'<th scope="row"><a href="{scenario_href(entry.scenario)}">'
@@ -213,10 +216,10 @@ def results_table(record: ScenarioRecord) -> str:
     rows = []
     for row in record.rows:
         paper = paper_values(record.scenario, row.plugin, row.insult, row.backend, row.trained)
-        test = headline(paper, "test_median")
-        bar = (interval_bar(row.cells["test_median"],
-                            test if test is not None and test.metric == "test_median" else None)
-               if row.value("test_median") else "")
+        test = headline(paper, TEST)
+        bar = (interval_bar(row.cells[TEST],
+                            test if test is not None and test.metric == TEST else None)
+               if row.value(TEST) else "")
         rows.append("<tr>" + _row_head(row) + "".join(_cell(row.value(c)) for c in columns)
                     + f"<td>{bar}</td>"
                     + f'<td>{e(", ".join(p.format() for p in paper))}</td></tr>')

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from vbench import metrics_catalog as catalog
+
 
 @dataclass(frozen=True)
 class PaperValue:
@@ -19,11 +21,11 @@ class PaperValue:
     approximate: bool = True
 
     def format(self) -> str:
-        name = {"test_median": "test", "ame_final": "AME"}.get(self.metric, self.metric)
+        name = {_TEST: "test", _AME: "AME"}.get(self.metric, self.metric)
         return f"{name} {'~' if self.approximate else ''}{self.value:g}"
 
 
-_TEST, _AME = "test_median", "ame_final"
+_TEST, _AME = catalog.TEST_MEDIAN.name, catalog.AME_FINAL.name
 
 #: The AEC trained under each insult (the paper's Figs. 4 and 5, and its text).
 AEC_UNDER_INSULT: dict[str, tuple[PaperValue, ...]] = {
