@@ -12,16 +12,16 @@ import copy
 import itertools
 import re
 import tomllib
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from pydantic import ValidationError
 
-from vbench import schedules, startfiles
+from vbench import schedules
 from vbench.dotted import deep_merge, flatten, parse_assignment, set_dotted
-from vbench.errors import ComponentError, ScenarioError
+from vbench.errors import ScenarioError
 from vbench.job_record import KEY_VERSION, KEY_VERSIONS, variant_label
 from vbench.jobs import (
     ConditionSpec,
@@ -34,9 +34,9 @@ from vbench.jobs import (
     TextureSetChoice,
 )
 from vbench.plugins import Kind, Registry
+from vbench.scenario_components import ComponentChecker, Produced
 from vbench.schedules import InsultSchedule
 from vbench.schema import CONDITION_SECTIONS, ComponentConfig, EvalConfig, ScenarioDocument
-from vbench.textures import load_texture_set, texture_choice
 from vbench.validation import describe_errors, did_you_mean
 
 DEFAULT_CONDITION = "default"
@@ -98,10 +98,6 @@ def read_toml(path: Path) -> dict[str, Any]:
         raise ScenarioError(f"{path}: invalid TOML: {exc}") from None
 
 
-#: Whether a missing start file will be produced before the scenario runs (by an earlier
-#: scenario of the same command): then it is not an error yet.
-Produced = Callable[[Path], bool]
-
 
 def load_scenario(path: str | Path, registry: Registry, overrides: Sequence[str] = (),
                   produced: Produced | None = None) -> Scenario:
@@ -132,6 +128,7 @@ def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<s
     seen: set[str] = set()
     problems: list[str] = []
     warnings: list[str] = []
+    checker = ComponentChecker(registry, produced)  # one per scenario: each set built once
     for ids, assignments, condition_raw in _expand(raw, document, source):
         condition_id = ids[KEY_VERSION]
         where = f" [condition {condition_id}]"
@@ -141,7 +138,7 @@ def build_scenario(raw: dict[str, Any], registry: Registry, *, source: str = "<s
         seen.add(condition_id)
         try:
             resolved, noted = _resolve(_validate_document(condition_raw, source, where),
-                                       registry, document.scenario.seeds, produced)
+                                       checker, document.scenario.seeds)
         except _Problems as exc:
             problems.extend(f"{source}{where}: {line}" for line in exc.lines)
             continue
@@ -288,58 +285,38 @@ def _component_slug(component: dict[str, Any], key_version: int) -> str:
 
 # --- components --------------------------------------------------------------------------
 
-def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
-             produced: Produced | None = None) -> tuple[ConditionSpec, list[str]]:
+def _resolve(document: ScenarioDocument, check: ComponentChecker, seeds: int
+             ) -> tuple[ConditionSpec, list[str]]:
     """A condition's components, each one's params validated by its plugin, and warnings
     about what runs but may not be meant (a test too short to show its whole set)."""
-    problems: list[str] = []
+    registry = check.registry
+    check.problems = []
     warnings: list[str] = []
 
     def configured(kind: Kind, location: str, config: ComponentConfig,
                    runs: int = seeds) -> Configured | None:
-        try:
-            spec = registry.get(kind, config.name)
-        except ComponentError as exc:
-            problems.append(f"{location}.name: {exc}")
-            return None
-        try:
-            params = spec.validate(config.params)
-        except ValidationError as exc:
-            problems.extend(describe_errors(exc, spec.params, prefix=(*location.split("."),
-                                                                      "params")))
-            return None
-        absent: dict[str, list[str]] = {}
-        for key, path in startfiles.missing(params, runs):
-            if produced is None or not produced(Path(path)):
-                absent.setdefault(key, []).append(path)
-        for key, paths in absent.items():
-            more = f" (and {len(paths) - 1} more of the {runs} seeds)" if len(paths) > 1 else ""
-            problems.append(f"{location}.params.{key}: no such file: {paths[0]}{more}")
-        return Configured(config.name, params)
+        params = check.params(kind, location, config.name, config.params, runs)
+        return None if params is None else Configured(config.name, params)
 
     textures = {}
     for role in ("train", "test"):
-        try:
-            choice = texture_choice(registry, getattr(document.textures, role),
-                                    f"textures.{role}")
-            count = len(load_texture_set(registry, choice))
-            textures[role] = choice
+        texture = check.texture_set(f"textures.{role}", getattr(document.textures, role))
+        if texture is not None:
+            textures[role] = texture[0]
             if role == "test":
-                warnings.extend(_coverage_warning(document.protocol.test, choice, count))
-        except ComponentError as exc:
-            problems.append(f"textures.{role}: {exc}")
+                warnings.extend(_coverage_warning(document.protocol.test, *texture))
     backend = configured("backend", "backend", document.backend)
     perturbations = []
     for index, insult in enumerate(document.perturbations):
         location = f"perturbations.{index}"
         ramp_problems = schedules.ramp_problems(registry, insult, location)
-        problems += ramp_problems
+        check.problems += ramp_problems
         found = None if ramp_problems else configured(
             "perturbation", location, schedules.with_ramp_end(insult))
         if found is not None:
             perturbations.append(PerturbationChoice(found.name, found.params,
                                                     InsultSchedule.of(insult)))
-        problems += schedules.timing_problems(insult, document.protocol.train, location)
+        check.problems += schedules.timing_problems(insult, document.protocol.train, location)
     controllers = []
     for index, controller in enumerate(document.controllers):
         found = configured("controller", f"controllers.{index}", controller,
@@ -347,8 +324,8 @@ def _resolve(document: ScenarioDocument, registry: Registry, seeds: int,
         if found is not None:
             controllers.append(ControllerChoice(found.name, found.params,
                                                 controller.display_label, controller.seeds))
-    if problems or backend is None:
-        raise _Problems(problems)
+    if check.problems or backend is None:
+        raise _Problems(check.problems)
     return ConditionSpec(backend, TextureChoices(textures["train"], textures["test"]),
                          document.protocol, tuple(perturbations), tuple(controllers)), warnings
 
@@ -364,7 +341,8 @@ def _coverage_warning(test: EvalConfig, choice: TextureSetChoice, count: int) ->
 
 
 def _component_problems(raw: dict[str, Any], registry: Registry) -> list[str]:
-    """Best-effort plugin checks of a document whose core schema did not validate."""
+    """Best-effort plugin checks of a document whose core schema did not validate (the
+    same checks as a valid one's, of what can be read)."""
     entries: list[tuple[Kind, str, Any]] = [("backend", "backend", raw.get("backend"))]
     sections: tuple[tuple[Kind, str], ...] = (("perturbation", "perturbations"),
                                               ("controller", "controllers"))
@@ -372,33 +350,19 @@ def _component_problems(raw: dict[str, Any], registry: Registry) -> list[str]:
         items = raw.get(section)
         if isinstance(items, list):
             entries += [(kind, f"{section}.{i}", item) for i, item in enumerate(items)]
-    problems = []
+    check = ComponentChecker(registry)
     for kind, location, entry in entries:
-        if not isinstance(entry, dict) or not isinstance(entry.get("name"), str):
-            continue
-        try:
-            spec = registry.get(kind, entry["name"])
-        except ComponentError as exc:
-            problems.append(f"{location}.name: {exc}")
-            continue
-        params = entry.get("params", {})
-        if isinstance(params, dict):
-            try:
-                spec.validate(params)
-            except ValidationError as exc:
-                problems.extend(describe_errors(exc, spec.params,
-                                                prefix=(*location.split("."), "params")))
+        if isinstance(entry, dict) and isinstance(entry.get("name"), str):
+            params = entry.get("params", {})
+            check.params(kind, location, entry["name"], params if isinstance(params, dict)
+                         else {})
     textures = raw.get("textures")
     if isinstance(textures, dict):
         for role in ("train", "test"):
             reference = textures.get(role)
             if isinstance(reference, str | dict):
-                try:
-                    load_texture_set(registry, texture_choice(registry, reference,
-                                                              f"textures.{role}"))
-                except (ComponentError, ValidationError, TypeError) as exc:
-                    problems.append(f"textures.{role}: {exc}")
-    return problems
+                check.texture_set(f"textures.{role}", reference)
+    return check.problems
 
 
 def _dedupe(lines: list[str]) -> list[str]:
