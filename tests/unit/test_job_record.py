@@ -1,0 +1,88 @@
+"""The job record both ways: each key version's form, read back typed, and a store's
+version."""
+
+from __future__ import annotations
+
+import hashlib
+import sqlite3
+from pathlib import Path
+
+import pytest
+
+from vbench.job_record import KEY_VERSION, decode_job, version1_form, versioned_form
+from vbench.jobs import JobResult, Provenance
+from vbench.plugins import Registry
+from vbench.results import ResultStore
+from vbench.scenario import load_scenario
+
+#: Version-2 keys of shipped scenarios (hash of the jobs' keys, in order): a change that
+#: moves them makes every new store's runs run again.
+VERSION2_KEYS = {
+    "control.toml": "15ddb0276b02c857",
+    "recovery.toml": "65dbb4c701702f7d",
+    "drift.toml": "5bd1b6591548186c",
+    "scene3d.toml": "79aa479bf35a5cac",
+}
+
+
+def test_version_2_keys_stay_put(registry: Registry) -> None:
+    from support import SCENARIOS
+
+    for name, pinned in VERSION2_KEYS.items():
+        keys = [job.key for job in load_scenario(SCENARIOS / name, registry).jobs()]
+        assert hashlib.sha256(",".join(keys).encode()).hexdigest()[:16] == pinned, name
+
+
+@pytest.mark.parametrize("version", [1, 2])
+def test_every_shipped_form_reads_back_to_itself(registry: Registry, version: int) -> None:
+    from support import SCENARIOS
+
+    for name in ("recovery.toml", "drift.toml", "scene3d.toml", "classic_pan.toml"):
+        for job in load_scenario(SCENARIOS / name, registry).jobs(version):
+            stored = decode_job(job.canonical())
+            assert stored.key_version == version and stored.key == job.key
+            assert stored.form() == job.canonical()
+            assert stored.protocol == job.protocol
+            assert [p.schedule for p in stored.perturbations] == [
+                p.schedule for p in job.perturbations]
+
+
+def test_version_1_leaves_out_what_it_always_did(registry: Registry) -> None:
+    from support import SCENARIOS
+
+    (job, *_) = load_scenario(SCENARIOS / "recovery.toml", registry).jobs()
+    clean = job.canonical()
+    assert clean["key_version"] == 2 and clean["backend"]["params"]["scene"] is None
+    assert clean["protocol"]["train"]["enabled"] is True
+    old = version1_form(clean)
+    assert "key_version" not in old and "scene" not in old["backend"]["params"]
+    assert "enabled" not in old["protocol"]["train"]
+    assert "texture_draw" not in old["protocol"]["train"]
+    assert old["protocol"]["test"]["texture_draw"] == "cycle"  # not the old value: kept
+    (insult,) = old["perturbations"]
+    assert insult["offset"] == 200_000 and "ramp" not in insult
+    assert decode_job(old).perturbations[0].schedule == job.perturbations[0].schedule
+
+
+def test_an_unknown_key_version_is_refused() -> None:
+    with pytest.raises(ValueError, match="key version 9"):
+        versioned_form({"key_version": 9})
+
+
+def test_a_store_knows_its_key_version(tmp_path: Path, registry: Registry) -> None:
+    from support import SCENARIOS
+
+    db = tmp_path / "new.db"
+    with ResultStore(db) as store:
+        assert store.key_version == KEY_VERSION
+    with sqlite3.connect(db) as connection:  # as a store from before key versions
+        connection.execute("DELETE FROM meta WHERE key = 'key_version'")
+    (job, *_) = load_scenario(SCENARIOS / "control.toml", registry).jobs()
+    with ResultStore(db) as store:
+        assert store.key_version == 1
+        with pytest.raises(Exception, match="keyed at version 1, not 2"):
+            store.record_finished(job, JobResult({}, {}), Provenance("x", None))
+    with sqlite3.connect(db) as connection:
+        connection.execute("INSERT INTO meta VALUES ('key_version', '7')")
+    with pytest.raises(Exception, match="keyed at version 7"):
+        ResultStore(db)
