@@ -309,14 +309,15 @@ def _resolve(document: ScenarioDocument, check: ComponentChecker, seeds: int
     perturbations = []
     for index, insult in enumerate(document.perturbations):
         location = f"perturbations.{index}"
+        schedule = InsultSchedule.of(insult)
         ramp_problems = schedules.ramp_problems(registry, insult, location)
         check.problems += ramp_problems
         found = None if ramp_problems else configured(
             "perturbation", location, schedules.with_ramp_end(insult))
         if found is not None:
-            perturbations.append(PerturbationChoice(found.name, found.params,
-                                                    InsultSchedule.of(insult)))
-        check.problems += schedules.timing_problems(insult, document.protocol.train, location)
+            perturbations.append(PerturbationChoice(found.name, found.params, schedule))
+        check.problems += schedules.timing_problems(schedule, document.protocol.train,
+                                                    location)
     controllers = []
     for index, controller in enumerate(document.controllers):
         found = configured("controller", f"controllers.{index}", controller,

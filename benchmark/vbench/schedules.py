@@ -124,7 +124,7 @@ def ramp_problems(registry: Registry, insult: PerturbationConfig,
     return problems
 
 
-def timing_problems(insult: PerturbationConfig, train: TrainConfig, location: str
+def timing_problems(insult: InsultSchedule, train: TrainConfig, location: str
                     ) -> list[str]:
     """Onset, offset and ramp iterations against the training phase."""
     if not train.enabled:

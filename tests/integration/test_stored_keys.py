@@ -70,9 +70,9 @@ def test_an_old_store_reports_as_it_did(old_store: Path, tmp_path: Path,
     assert main(["leaderboard", "--db", str(old_store), "--out", str(out),
                  "--no-figures"]) == 0
     expected = FIXTURE / "expected"
-    assert (out / "keys_v1.csv").read_bytes() == (expected / "keys_v1.csv").read_bytes()
-    assert (out / "data" / "keys_v1.json").read_bytes() == \
-        (expected / "keys_v1.json").read_bytes()
+    for made, kept in (("keys_v1.csv", "keys_v1.csv"), ("keys_v1.html", "keys_v1.html"),
+                       ("README.md", "README.md"), ("data/keys_v1.json", "keys_v1.json")):
+        assert (out / made).read_bytes() == (expected / kept).read_bytes(), made
     capsys.readouterr()
     for form in ("csv", "json"):
         assert main(["results", "--db", str(old_store), "--format", form]) == 0
