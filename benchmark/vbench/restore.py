@@ -27,12 +27,20 @@ from vbench.textures import texture_choice
 
 def stored_job(run: RunRow, registry: Registry) -> JobSpec:
     """The job of a stored run, every component's parameters validated again."""
-    return job_of(run.config, run.job_key, f"run {run.id}", registry)
+    job = job_of(run.config, registry)
+    if job.key != run.job_key:
+        raise ComponentError(f"run {run.id}: {CHANGED}")
+    return job
 
 
-def job_of(stored: StoredJob, key: str, name: str, registry: Registry) -> JobSpec:
-    """A stored job's :class:`JobSpec` (``name`` in messages), every component's
-    parameters validated again; its key must still be ``key``."""
+#: Why a stored job's key is not what it was stored under.
+CHANGED = ("its components no longer read back as they were stored (a plugin's parameters "
+           "changed?)")
+
+
+def job_of(stored: StoredJob, registry: Registry) -> JobSpec:
+    """A stored job's :class:`JobSpec`, every component's parameters validated again (its
+    key is the stored one unless a plugin changed)."""
 
     def configured(kind: Kind, entry: StoredComponent, location: str) -> Configured:
         spec = registry.get(kind, entry.name)
@@ -47,14 +55,10 @@ def job_of(stored: StoredJob, key: str, name: str, registry: Registry) -> JobSpe
     textures = TextureChoices(*(texture_choice(registry, _reference(stored, role),
                                                f"textures.{role}")
                                 for role in ("train", "test")))
-    job = JobSpec(stored.scenario, stored.condition, backend, textures, stored.protocol,
-                  perturbations, ControllerChoice(controller.name, controller.params,
-                                                  stored.controller.label),
-                  SeedChoice(stored.root_seed, stored.seed_index), stored.key_version)
-    if job.key != key:
-        raise ComponentError(f"{name}: its components no longer read back as they were "
-                             f"stored (a plugin's parameters changed?)")
-    return job
+    return JobSpec(stored.scenario, stored.condition, backend, textures, stored.protocol,
+                   perturbations, ControllerChoice(controller.name, controller.params,
+                                                   stored.controller.label),
+                   SeedChoice(stored.root_seed, stored.seed_index), stored.key_version)
 
 
 def _reference(stored: StoredJob, role: str) -> str | dict[str, Any]:

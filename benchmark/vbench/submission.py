@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from vbench.errors import VbenchError
 from vbench.folder_names import FolderName
+from vbench.job_record import decode_job
 from vbench.jobs import canonical_json
 
 FORMAT: Literal["vbench-submission"] = "vbench-submission"
@@ -121,7 +122,12 @@ class SubmissionRecord(_Strict):
     @model_validator(mode="after")
     def _consistent(self) -> SubmissionRecord:
         for index, run in enumerate(self.runs):
-            if run.config.get("scenario") != self.scenario.name:
+            try:
+                stored = decode_job(run.config)
+            except (KeyError, TypeError, ValueError) as exc:
+                raise ValueError(f"runs.{index}.config is not a job's stored form "
+                                 f"({type(exc).__name__}: {exc})") from None
+            if stored.scenario != self.scenario.name:
                 raise ValueError(f"runs.{index}.config.scenario is not scenario.name "
                                  f"({self.scenario.name!r})")
         return self

@@ -27,7 +27,7 @@ from vbench.leaderboard import CHECKPOINTS
 from vbench.metrics import training_curve
 from vbench.numerics import cpu_label, numerics_label
 from vbench.plugins import Registry
-from vbench.restore import job_of
+from vbench.restore import CHANGED, job_of
 from vbench.runner import ExecutorChoice, make_executor
 from vbench.submission import SubmissionRecord, SubmittedRun, Verification, sha256_bytes
 from vbench.submit import now
@@ -100,11 +100,13 @@ class Outcome:
 
 
 def _job(entry: SubmittedRun, registry: Registry) -> JobSpec:
-    try:
-        return job_of(decode_job(entry.config), entry.job_key, f"run {entry.job_key}",
-                      registry)
+    try:  # the record's configs were decoded when it was read
+        job = job_of(decode_job(entry.config), registry)
     except ComponentError as exc:
         raise VbenchError(f"run {entry.job_key}: {exc}") from None
+    if job.key != entry.job_key:
+        raise VbenchError(f"run {entry.job_key}: {CHANGED}")
+    return job
 
 
 def _check_start_files(entry: SubmittedRun) -> list[str]:

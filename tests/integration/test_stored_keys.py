@@ -104,3 +104,15 @@ def test_a_new_store_keys_its_jobs_at_version_2(tmp_path: Path, registry: Regist
         assert "enabled" in form["protocol"]["train"]  # type: ignore[index]
         for entry in form["perturbations"]:  # type: ignore[attr-defined]
             assert {"offset", "ramp"} <= set(entry)
+
+
+def test_a_record_whose_config_is_no_job_is_refused_by_name(tmp_path: Path) -> None:
+    from vbench.errors import VbenchError
+
+    body = json.loads((FIXTURE / "submission.json").read_text(encoding="utf-8"))
+    del body["runs"][1]["config"]["protocol"]
+    broken = tmp_path / "broken.json"
+    broken.write_text(json.dumps(body), encoding="utf-8")
+    with pytest.raises(VbenchError, match=r"broken\.json: .*runs\.1\.config is not a job's "
+                                          r"stored form \(KeyError: 'protocol'\)"):
+        read_submission(broken)
