@@ -22,6 +22,7 @@ from typing import TypeVar
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from vbench import metrics_catalog as catalog
 from vbench import startfiles
 from vbench.api import (
     Backend,
@@ -41,7 +42,7 @@ from vbench.numerics import cpu_label, numerics_label
 from vbench.observation import Eyes, ScheduledPerturbation
 from vbench.plugins import ComponentSpec, Registry, default_registry
 from vbench.protocol import PhaseRecord, ProgressCallback, make_schedule, run_phase
-from vbench.recovery import Schedule, recovery_metrics, schedule_events
+from vbench.recovery import recovery_metrics, schedule_events
 from vbench.schedules import ramped
 from vbench.schema import TrainConfig
 from vbench.textures import load_texture_set, texture_resolver
@@ -104,11 +105,12 @@ def build_components(job: JobSpec, registry: Registry, restoring: bool = False) 
             spec = registry.get("perturbation", item.name)
             params = _prepared(item.params, index, restoring)
             build = _perturbation_builder(spec, backend, stream, index)
-            rebuild = None if item.ramp is None else (
-                lambda value, build=build, params=params, ramp=item.ramp:
+            ramp = item.schedule.ramp
+            rebuild = None if ramp is None else (
+                lambda value, build=build, params=params, ramp=ramp:
                 build(ramped(params, ramp, value)))
-            perturbations.append(ScheduledPerturbation(item.name, build(params), item.onset,
-                                                       item.offset, item.ramp, rebuild))
+            perturbations.append(ScheduledPerturbation(item.name, build(params), item.schedule,
+                                                       rebuild))
         controller_spec = registry.get("controller", job.controller.name)
         controller: Controller = _checked(controller_spec.build(
             _prepared(job.controller.params, index, restoring),
@@ -182,8 +184,8 @@ def run_job(job: JobSpec, reporter: JobReporter | None = None,
             test = run_phase(backend, eyes, controller, test_set, test_schedule,
                              training=False, progress=progress("test"))
             metrics.update(evaluation_metrics(test.errors, test_config.stimulus_period))
-            metrics["test_median_raw"] = evaluation_metrics(
-                test.raw_errors, test_config.stimulus_period)["test_median"]
+            metrics[catalog.TEST_MEDIAN_RAW.name] = evaluation_metrics(
+                test.raw_errors, test_config.stimulus_period)[catalog.TEST_MEDIAN.name]
             metrics.update(_action_metrics("test", test))
             series.update(_series("test", test))
         metrics.update(learned_metrics(controller))
@@ -208,17 +210,14 @@ def _train_metrics(record: PhaseRecord, config: TrainConfig) -> dict[str, float]
                                config.tail_stimuli)
     raw = training_metrics(record.raw_errors, config.stimulus_period, config.ame_window,
                            config.tail_stimuli)
-    metrics["ame_final_raw"] = raw["ame_final"]
+    metrics[catalog.AME_FINAL_RAW.name] = raw[catalog.AME_FINAL.name]
     return metrics
 
 
 def _recovery_metrics(job: JobSpec, record: PhaseRecord) -> dict[str, float]:
     """How the controller recovered from insults that strike or go mid-training."""
     config = job.protocol.train
-    events = schedule_events(
-        Schedule(item.onset, item.offset,
-                 None if item.ramp is None else item.ramp.iterations)
-        for item in job.perturbations)
+    events = schedule_events(item.schedule for item in job.perturbations)
     if not events.any:
         return {}
     return recovery_metrics(record.errors, config.stimulus_period, config.ame_window, events)
@@ -226,9 +225,9 @@ def _recovery_metrics(job: JobSpec, record: PhaseRecord) -> dict[str, float]:
 
 def _action_metrics(phase: str, record: PhaseRecord) -> dict[str, float]:
     """How often the controller's commands were clipped, and how absurd the worst was."""
-    out = {f"{phase}_clipped_actions": float(record.clipped)}
+    out = {catalog.clipped_actions(phase).name: float(record.clipped)}
     if record.beyond_range:
-        out[f"{phase}_actions_beyond_range"] = float(record.beyond_range)
+        out[catalog.actions_beyond_range(phase).name] = float(record.beyond_range)
         out[f"{phase}_largest_change_deg"] = record.largest_change_deg
     return out
 

@@ -17,16 +17,17 @@ from pathlib import Path
 
 import numpy as np
 
+from vbench import metrics_catalog as catalog
 from vbench.api import JobOutcome
 from vbench.errors import ComponentError, VbenchError
 from vbench.execution import execute
+from vbench.job_record import decode_job
 from vbench.jobs import JobResult, JobSpec
 from vbench.leaderboard import CHECKPOINTS
 from vbench.metrics import training_curve
 from vbench.numerics import cpu_label, numerics_label
 from vbench.plugins import Registry
-from vbench.restore import stored_job
-from vbench.results import RunRow
+from vbench.restore import CHANGED, job_of
 from vbench.runner import ExecutorChoice, make_executor
 from vbench.submission import SubmissionRecord, SubmittedRun, Verification, sha256_bytes
 from vbench.submit import now
@@ -98,17 +99,14 @@ class Outcome:
         return not self.diffs and not self.failures
 
 
-def _run_row(entry: SubmittedRun) -> RunRow:
-    return RunRow(0, entry.job_key, str(entry.config["scenario"]), entry.condition,
-                  entry.controller, str(entry.config["backend"]["name"]), entry.seed_index,
-                  "finished", {}, entry.config, {}, {}, None, None, None, None)
-
-
 def _job(entry: SubmittedRun, registry: Registry) -> JobSpec:
-    try:
-        return stored_job(_run_row(entry), registry)
+    try:  # the record's configs were decoded when it was read
+        job = job_of(decode_job(entry.config), registry)
     except ComponentError as exc:
         raise VbenchError(f"run {entry.job_key}: {exc}") from None
+    if job.key != entry.job_key:
+        raise VbenchError(f"run {entry.job_key}: {CHANGED}")
+    return job
 
 
 def _check_start_files(entry: SubmittedRun) -> list[str]:
@@ -132,7 +130,7 @@ def _rerun_metrics(job: JobSpec, result: JobResult) -> dict[str, float]:
                                train.ame_window)
         for iteration in CHECKPOINTS:
             if iteration < train.iterations:
-                metrics[f"ame_{iteration // 1000}k"] = float(
+                metrics[catalog.checkpoint(iteration).name] = float(
                     curve[iteration // train.stimulus_period - 1])
     return metrics
 
@@ -152,7 +150,7 @@ def trusting_runs(record: SubmissionRecord) -> list[str]:
     """The runs whose controller would run code from a file (``trust_code = true``)."""
     return [f"{run.condition} / {run.controller} / seed {run.seed_index}"
             for run in record.runs
-            if run.config["controller"].get("params", {}).get("trust_code") is True]
+            if decode_job(run.config).controller.params.get("trust_code") is True]
 
 
 def verify(record: SubmissionRecord, registry: Registry, seeds: int,

@@ -3,20 +3,10 @@ them), and the camera, head model and vergence range those give."""
 
 from __future__ import annotations
 
-from typing import Any
-
-from pydantic import (
-    Field,
-    SerializationInfo,
-    SerializerFunctionWrapHandler,
-    ValidationInfo,
-    field_validator,
-    model_serializer,
-    model_validator,
-)
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from vbench.api import CameraModel, ComponentError, Params
-from vbench.scene import SCENE_PARAM, Scene
+from vbench.scene import Scene
 from vbench_headmodel import HeadModel
 
 
@@ -61,15 +51,6 @@ class SimulatedHeadParams(Params):
         if problems:
             raise ValueError("; ".join(problems))
         return scene
-
-    @model_serializer(mode="wrap")
-    def _dump(self, handler: SerializerFunctionWrapHandler, info: SerializationInfo
-              ) -> dict[str, Any]:
-        """No scene, no ``scene`` key: the jobs of the stimulus plane keep their keys."""
-        dump: dict[str, Any] = handler(self)
-        if self.scene is None:
-            dump.pop(SCENE_PARAM, None)
-        return dump
 
 
 def simulated_head(backend: str, params: SimulatedHeadParams, head: HeadModel | None

@@ -15,11 +15,11 @@ from rich.table import Table
 from vbench.commands.options import db_option
 from vbench.durations import Cost, costs, wall_clock_bound_s
 from vbench.errors import VbenchError
-from vbench.leaderboard import COLUMNS as METRIC_COLUMNS
+from vbench.metrics_catalog import RESULTS_TABLE, names
 from vbench.results import ResultStore, RunRow
 
 COLUMNS = ("id", "scenario", "condition", "controller", "backend", "seed", "status")
-METRICS = METRIC_COLUMNS[:6]
+METRICS = names(RESULTS_TABLE)
 
 
 def row_dict(run: RunRow, metric_names: tuple[str, ...] = METRICS) -> dict[str, Any]:
@@ -137,7 +137,7 @@ def _show(run: RunRow) -> None:
              f"job key {run.job_key}; backend {run.backend}; git revision "
              f"{run.git_revision or 'unknown'}; ended {run.finished_at or '?'}"
              + (f" after {run.duration_s:.1f} s" if run.duration_s is not None else ""),
-             "", "configuration:", json.dumps(run.config, indent=2, sort_keys=True)]
+             "", "configuration:", json.dumps(run.config.form(), indent=2, sort_keys=True)]
     if run.metrics:
         lines += ["", "metrics:"] + [f"  {name} = {value:.6g}" for name, value in
                                      sorted(run.metrics.items())]
