@@ -52,21 +52,11 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from vbench.api import (
-    Backend,
-    BackendContext,
-    Box,
-    ComponentError,
-    Eye,
-    GazeHit,
-    SceneObject,
-    Texture,
-    scene_texture,
-)
-from vbench.geometry import render_on_sensor
+from vbench.api import Box, ComponentError, Eye, GazeHit, Texture
 from vbench_headmodel import CAMERAS, HeadModel, to_mjcf
+from vbench_headmodel.backend import STIMULUS, SimulatedHeadBackend
 from vbench_headmodel.scene import PLANE_HALF_THICKNESS_M, object_mesh
-from vbench_headmodel.simulated import SimulatedHeadParams, simulated_head
+from vbench_headmodel.simulated import SimulatedHeadParams
 from vbench_mujoco import gl
 
 # The near and far clipping planes (m) and where the background quad hangs.
@@ -76,7 +66,6 @@ FAR_M = 1000.0
 # Geom groups: what the eyes draw, the background (drawn, not ray-tested), the primitives
 # the gaze ray is cast at (never drawn); the head's shell is HeadModel.HEAD_GROUP.
 DRAWN_GROUP, BACKGROUND_GROUP, RAY_GROUP = 0, 1, 2
-STIMULUS = "stimulus"
 
 # The backend whose GL context is current in this thread (several may live in a process).
 _current: list[object] = [None]
@@ -114,15 +103,14 @@ def import_mujoco(params: MujocoParams) -> Any:
     return module
 
 
-class MujocoBackend(Backend):
+class MujocoBackend(SimulatedHeadBackend[MujocoParams]):
     """Renders any pixel box of either eye of the head model with MuJoCo's OpenGL renderer."""
 
+    name = "mujoco"
+
     def __init__(self, params: MujocoParams | None = None, head: HeadModel | None = None) -> None:
-        """``head`` replaces the head model built from the parameters (its baseline,
-        image size and focal length must then agree with them)."""
-        self.params = params or MujocoParams()
+        super().__init__(params or MujocoParams(), head)
         p = self.params
-        self.camera, self.head, self.vergence_limits = simulated_head("mujoco", p, head)
         self._mj = import_mujoco(p)
         try:
             self._context: Any = self._mj.GLContext(2 * p.width, p.height)
@@ -138,28 +126,11 @@ class MujocoBackend(Backend):
         self._scene: Any = None
         self._texture_size = 0
         self._shown: np.ndarray | None = None  # the pixels on the GPU (by identity)
-        self._depth = 1.0
-        self._vergence = 0.5 * (self.vergence_limits[0] + self.vergence_limits[1])
         self._posed = False
         self._buffers: dict[tuple[int, int], np.ndarray] = {}
         self._version = 0  # counts the changes of pose or stimulus
         self._pair_box: Box | None = None  # the box of the last right-eye request
         self._paired: tuple[Box, int, np.ndarray] | None = None  # a right image rendered early
-        self._closed = False
-        # the scene: its objects' fixed textures (None: the stimulus'), where they stand
-        scene = p.scene
-        self._objects: tuple[SceneObject, ...] = () if scene is None else scene.objects
-        self._object_textures = [scene_texture(item.texture, f"scene.objects.{i}.texture")
-                                 for i, item in enumerate(self._objects)]
-        self._plane = scene is None or scene.stimulus_plane
-        self._placements: tuple[tuple[float, float, float], ...] = ()
-        self._hit = GazeHit(self._depth, STIMULUS)
-
-    @classmethod
-    def create(cls, params: MujocoParams, context: BackendContext | None = None) -> MujocoBackend:
-        """The registered factory: ``factory(params)`` or ``factory(params, context)``
-        (the backend draws no random numbers, so the context is not used)."""
-        return cls(params)
 
     # --- scene ---------------------------------------------------------------------
 
@@ -294,15 +265,10 @@ class MujocoBackend(Backend):
     # --- state ---------------------------------------------------------------------
 
     def set_stimulus(self, texture: Texture, depth_m: float) -> None:
-        self._check_open()
         limit = self.params.background_distance_m / 2.0
-        if not NEAR_M * 10 < depth_m < limit:
-            raise ComponentError(f"mujoco: stimulus depth must be in ({NEAR_M * 10:g}, "
-                                 f"{limit:g}) m, got {depth_m}")
+        self._check_stimulus(texture, depth_m, (NEAR_M * 10, limit))
         pixels = texture.pixels
-        if pixels.ndim != 2 or pixels.shape[0] != pixels.shape[1]:
-            raise ComponentError(f"mujoco: texture '{texture.name}' must be a square 2-D array")
-        placements = self._place(float(depth_m))
+        placements = self._place(float(depth_m), limit, " (half the background_distance_m)")
         self._depth = float(depth_m)
         self._placements = placements
         size = int(pixels.shape[0])
@@ -313,25 +279,7 @@ class MujocoBackend(Backend):
             self._shown = pixels
         self._posed = False
         self._version += 1
-        self._hit = self._cast_gaze() if self.params.scene is not None else GazeHit(
-            self._depth, STIMULUS)
-
-    def _place(self, depth_m: float) -> tuple[tuple[float, float, float], ...]:
-        """The objects' centres for a stimulus at ``depth_m``, each checked in view."""
-        scene = self.params.scene
-        if scene is None:
-            return ()
-        problems = scene.view_problems(self.camera, self.vergence_limits, depth_m)
-        placements = scene.placements(depth_m)
-        limit = self.params.background_distance_m / 2.0
-        for index, (item, centre) in enumerate(zip(scene.objects, placements, strict=True)):
-            if centre[2] + item.half_extents_m[2] >= limit:
-                problems.append(f"objects.{index} reaches beyond z = {limit:g} m (half the "
-                                "background_distance_m)")
-        if problems:
-            raise ComponentError("mujoco: at the stimulus depth "
-                                 f"{depth_m:g} m: scene." + "; scene.".join(problems))
-        return placements
+        self._update_hit()
 
     def _cast_gaze(self) -> GazeHit:
         """``mj_ray`` from the head's origin along +z at the surfaces' primitives."""
@@ -341,9 +289,7 @@ class MujocoBackend(Backend):
         distance = mj.mj_ray(self._model, self._data, np.zeros(3), np.array([0.0, 0.0, 1.0]),
                              self._ray_groups, 1, -1, self._ray_geom)
         if distance < 0:
-            raise ComponentError(f"mujoco: at the stimulus depth {self._depth:g} m the "
-                                 "cyclopean gaze ray meets no surface of the scene: add a "
-                                 "background")
+            raise self._no_surface()
         return GazeHit(float(distance), self._surface_of[int(self._ray_geom[0])])
 
     def _upload(self, pixels: np.ndarray) -> None:
@@ -354,28 +300,9 @@ class MujocoBackend(Backend):
         self._make_current()
         self._mj.mjr_uploadTexture(model, self._render, 0)
 
-    def set_vergence(self, vergence_deg: float) -> float:
-        lo, hi = self.vergence_limits
-        self._vergence = float(min(max(vergence_deg, lo), hi))
+    def _eyes_moved(self) -> None:
         self._posed = False
         self._version += 1
-        return self._vergence
-
-    @property
-    def vergence_deg(self) -> float:
-        return self._vergence
-
-    @property
-    def depth_m(self) -> float:
-        return self._hit.depth_m if self.params.scene is not None else self._depth
-
-    def gaze_hit(self) -> GazeHit:
-        return self._hit
-
-    @property
-    def placements(self) -> tuple[tuple[float, float, float], ...]:
-        """Where the scene's objects stand for the current stimulus (head frame, m)."""
-        return self._placements
 
     def _pose(self) -> None:
         """Joint angles and the stimulus' place, then the kinematics of the cameras only."""
@@ -406,12 +333,8 @@ class MujocoBackend(Backend):
 
     # --- rendering -----------------------------------------------------------------
 
-    def render(self, eye: Eye, box: Box) -> np.ndarray:
-        self._check_open()
-        if self._model is None:
-            raise ComponentError("mujoco: render called before set_stimulus")
-        return render_on_sensor(box, self.camera.sensor,
-                                lambda inner: self._render_inside(eye, inner))
+    def _has_stimulus(self) -> bool:
+        return self._model is not None
 
     def _render_inside(self, eye: Eye, box: Box) -> np.ndarray:
         """One eye's box inside the sensor.
@@ -484,14 +407,7 @@ class MujocoBackend(Backend):
         """GL_VENDOR, GL_RENDERER and GL_VERSION of the context (software GL shows)."""
         return dict(self._gl)
 
-    def _check_open(self) -> None:
-        if self._closed:
-            raise ComponentError("mujoco: the backend is closed")
-
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
+    def _release(self) -> None:
         self._make_current()
         if self._render is not None:
             self._render.free()

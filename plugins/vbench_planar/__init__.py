@@ -11,5 +11,5 @@ __all__ = ["PlanarBackend", "PlanarParams"]
 
 @hookimpl
 def vbench_register_backends(register: BackendRegistrar) -> None:
-    register("planar", PlanarBackend.from_params, params=PlanarParams,
+    register("planar", PlanarBackend.create, params=PlanarParams,
              description="exact plane-induced homography renderer (fast, no GL)")

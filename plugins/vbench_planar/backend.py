@@ -15,34 +15,18 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, field_validator
 
-from vbench.api import (
-    Backend,
-    BackendContext,
-    Box,
-    CameraModel,
-    ComponentError,
-    Eye,
-    Params,
-    Texture,
-)
+from vbench.api import Box, ComponentError, Eye, Texture
 from vbench.geometry import rotation_y
 from vbench.imaging import gaussian_pyramid
+from vbench_headmodel.backend import SimulatedHeadBackend, mip_level
+from vbench_headmodel.simulated import SimulatedHeadParams
 
 
-class PlanarParams(Params):
+class PlanarParams(SimulatedHeadParams):
     """Parameters of the planar backend (defaults: the iCub of the paper)."""
 
-    width: int = Field(320, ge=16, le=4096, description="image width, px")
-    height: int = Field(240, ge=16, le=4096, description="image height, px")
-    focal_px: float = Field(257.0, gt=0, description="focal length, px")
-    baseline_m: float = Field(0.068, gt=0, le=1.0, description="interocular distance, m")
-    plane_size_m: float = Field(1.0, gt=0, description="side of the textured square, m")
-    background: float = Field(0.5, ge=0.0, le=1.0,
-                              description="gray level around the plane (sensor fill is 0)")
-    vergence_min_deg: float = Field(0.0, ge=-10.0, le=90.0, description="lowest vergence")
-    vergence_max_deg: float = Field(20.0, ge=-10.0, le=90.0, description="highest vergence")
     sampling: Literal["mipmap", "trilinear", "full"] = Field(
         "mipmap", description="texture sampling: the pyramid level nearest the depth's "
         "minification (mipmap), a blend of the two nearest (trilinear), or always the "
@@ -60,43 +44,29 @@ class PlanarParams(Params):
                              "scene (docs/backends.md#scenes)")
         return None
 
-    @model_validator(mode="after")
-    def _check_range(self) -> PlanarParams:
-        if self.vergence_min_deg >= self.vergence_max_deg:
-            raise ValueError("vergence_min_deg must be below vergence_max_deg")
-        return self
 
-
-class PlanarBackend(Backend):
+class PlanarBackend(SimulatedHeadBackend[PlanarParams]):
     """Renders any pixel box of either eye by an exact plane-induced homography."""
 
+    name = "planar"
+
     def __init__(self, params: PlanarParams | None = None) -> None:
-        self.params = params or PlanarParams()
-        p = self.params
-        self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
-        self.vergence_limits = (p.vergence_min_deg, p.vergence_max_deg)
+        super().__init__(params or PlanarParams())
         self._pyramids: dict[str, list[np.ndarray]] = {}
         self._texture: Texture | None = None
         self._levels: list[np.ndarray] = []
-        self._depth = 1.0
-        self._vergence = 0.5 * (p.vergence_min_deg + p.vergence_max_deg)
         self._image_to_texel: dict[str, tuple[np.ndarray, bool]] = {}
         self._blend: tuple[int, float] = (0, 0.0)
         from vbench_planar import sampler  # numba loads with the first backend built
 
         self._kernels = (sampler.render_separable, sampler.render_general)
 
-    @classmethod
-    def from_params(cls, params: PlanarParams, context: BackendContext) -> PlanarBackend:
-        return cls(params)
-
     # --- state ---------------------------------------------------------------------
 
     def set_stimulus(self, texture: Texture, depth_m: float) -> None:
         if depth_m <= 0:
             raise ComponentError(f"planar: stimulus depth must be positive, got {depth_m}")
-        if texture.pixels.ndim != 2 or texture.pixels.shape[0] != texture.pixels.shape[1]:
-            raise ComponentError(f"planar: texture '{texture.name}' must be a square 2-D array")
+        self._check_texture(texture)
         if texture.name not in self._pyramids:
             self._pyramids[texture.name] = gaussian_pyramid(texture.pixels)
         self._texture = texture
@@ -105,19 +75,8 @@ class PlanarBackend(Backend):
         self._image_to_texel.clear()
         self._blend = self._level_blend()
 
-    def set_vergence(self, vergence_deg: float) -> float:
-        lo, hi = self.vergence_limits
-        self._vergence = float(min(max(vergence_deg, lo), hi))
+    def _eyes_moved(self) -> None:
         self._image_to_texel.clear()
-        return self._vergence
-
-    @property
-    def vergence_deg(self) -> float:
-        return self._vergence
-
-    @property
-    def depth_m(self) -> float:
-        return self._depth
 
     # --- geometry ------------------------------------------------------------------
 
@@ -158,9 +117,7 @@ class PlanarBackend(Backend):
         sampling = self.params.sampling
         if sampling == "full" or len(self._levels) == 1:
             return 0, 0.0
-        texels_per_pixel = (self._depth * self._texture_size()
-                            / (self.camera.focal_px * self.params.plane_size_m))
-        level = min(max(math.log2(max(texels_per_pixel, 1e-9)), 0.0), len(self._levels) - 1.0)
+        level = mip_level(self._plane_texels_per_pixel(self._texture_size()), len(self._levels))
         if sampling == "mipmap":
             return round(level), 0.0
         lower = min(int(level), len(self._levels) - 2)
@@ -199,7 +156,10 @@ class PlanarBackend(Backend):
             self._image_to_texel[eye] = cached
         return cached
 
-    def render(self, eye: Eye, box: Box) -> np.ndarray:
+    def _has_stimulus(self) -> bool:
+        return self._texture is not None
+
+    def _render_inside(self, eye: Eye, box: Box) -> np.ndarray:
         inverse, separable = self.image_to_texel(eye)
         lower, weight = self._blend
         out = self._render_level(inverse, separable, box, lower)
@@ -211,15 +171,7 @@ class PlanarBackend(Backend):
     def _render_level(self, inverse: np.ndarray, separable: bool, box: Box,
                       level: int) -> np.ndarray:
         kernel = self._kernels[0] if separable else self._kernels[1]
-        texture, scale, background = self._levels[level], 0.5 ** level, self.params.background
-        if self.camera.sensor.contains(box):
-            out = np.empty(box.shape, dtype=np.float32)
-            kernel(out, inverse, box.x0, box.y0, texture, scale, background)
-            return out
-        out = np.zeros(box.shape, dtype=np.float32)
-        x0, y0 = max(box.x0, 0), max(box.y0, 0)
-        x1, y1 = min(box.x1, self.camera.width), min(box.y1, self.camera.height)
-        if x1 > x0 and y1 > y0:
-            view = out[y0 - box.y0:y1 - box.y0, x0 - box.x0:x1 - box.x0]
-            kernel(view, inverse, x0, y0, texture, scale, background)
+        out = np.empty(box.shape, dtype=np.float32)
+        kernel(out, inverse, box.x0, box.y0, self._levels[level], 0.5 ** level,
+               self.params.background)
         return out

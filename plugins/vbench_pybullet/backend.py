@@ -51,25 +51,13 @@ import numpy as np
 from PIL import Image
 from pydantic import Field
 
-from vbench.api import (
-    Backend,
-    BackendContext,
-    Box,
-    CameraModel,
-    ComponentError,
-    Eye,
-    GazeHit,
-    SceneObject,
-    Texture,
-    scene_texture,
-)
-from vbench.geometry import render_on_sensor
+from vbench.api import Box, CameraModel, ComponentError, Eye, GazeHit, SceneObject, Texture
 from vbench_headmodel import EYE_LINKS, HeadModel, to_urdf
+from vbench_headmodel.backend import STIMULUS, SimulatedHeadBackend, mip_level
 from vbench_headmodel.scene import object_mesh, texels_per_pixel
-from vbench_headmodel.simulated import SimulatedHeadParams, simulated_head
+from vbench_headmodel.simulated import SimulatedHeadParams
 
 PIP_HINT = "install the pybullet extra: pip install 'vbench[pybullet]'"
-STIMULUS = "stimulus"
 # A plane's collision shape: a slab this half thick just behind it (Bullet's ray cast
 # misses a very thin box by its ~1 mm margin)
 PLANE_SLAB_M = 0.01
@@ -167,53 +155,34 @@ def import_pybullet() -> Any:
                              f"({error}): {PIP_HINT}") from error
 
 
-class PybulletBackend(Backend):
+class PybulletBackend(SimulatedHeadBackend[PybulletParams]):
     """Renders any pixel box of either eye of the head model with pybullet's TinyRenderer."""
 
+    name = "pybullet"
+
     def __init__(self, params: PybulletParams | None = None, head: HeadModel | None = None) -> None:
-        """``head`` replaces the head model built from the parameters (its baseline,
-        image size and focal length must then agree with them)."""
-        self.params = params or PybulletParams()
-        p = self.params
-        self.camera, self.head, self.vergence_limits = simulated_head("pybullet", p, head)
+        super().__init__(params or PybulletParams(), head)
         self._pb = pb = import_pybullet()
         with _quiet_stdout():
             self._client = int(pb.connect(pb.DIRECT))
         if self._client < 0:
             raise ComponentError("pybullet: cannot connect a DIRECT physics client")
-        self._closed = False
         self._numpy = bool(pb.isNumpyEnabled())
         self._robot = self._load_head()
         self._joints, self._links = self._index_joints()
-        scene = p.scene
-        self._plane = scene is None or scene.stimulus_plane
         self._stimulus = self._make_stimulus() if self._plane else -1
-        self._objects: tuple[SceneObject, ...] = () if scene is None else scene.objects
-        self._object_textures = [scene_texture(item.texture, f"scene.objects.{i}.texture")
-                                 for i, item in enumerate(self._objects)]
         self._bodies = [self._make_object(item) for item in self._objects]
         self._surface_of = {body: f"scene.objects.{i}" for i, body in enumerate(self._bodies)}
         self._surface_of[self._stimulus] = STIMULUS
         self._object_shown: list[tuple[int, int] | None] = [None] * len(self._objects)
-        self._placements: tuple[tuple[float, float, float], ...] = ()
         # by the identity of the pixels (names need not be unique), which are held here
         self._pixels: dict[int, np.ndarray] = {}
         self._mips: dict[int, list[np.ndarray]] = {}
         self._textures: dict[tuple[int, int], int] = {}
         self._shown: tuple[int, int] | None = None
         self._texture: Texture | None = None
-        self._depth = 1.0
-        self._vergence = 0.5 * (self.vergence_limits[0] + self.vergence_limits[1])
         self._views: dict[str, list[float]] = {}
         self._projections: dict[Box, list[float]] = {}
-        self._hit = GazeHit(self._depth, STIMULUS)
-
-    @classmethod
-    def create(cls, params: PybulletParams,
-               context: BackendContext | None = None) -> PybulletBackend:
-        """The registered factory: ``factory(params)`` or ``factory(params, context)``
-        (the backend draws no random numbers, so the context is not used)."""
-        return cls(params)
 
     # --- scene ---------------------------------------------------------------------
 
@@ -301,15 +270,9 @@ class PybulletBackend(Backend):
     # --- state ---------------------------------------------------------------------
 
     def set_stimulus(self, texture: Texture, depth_m: float) -> None:
-        self._check_open()
-        if not NEAR_M * 10 < depth_m < FAR_M / 2:
-            raise ComponentError(f"pybullet: stimulus depth must be in ({NEAR_M * 10:g}, "
-                                 f"{FAR_M / 2:g}) m, got {depth_m}")
+        self._check_stimulus(texture, depth_m, (NEAR_M * 10, FAR_M / 2))
         pixels = texture.pixels
-        if pixels.ndim != 2 or pixels.shape[0] != pixels.shape[1]:
-            raise ComponentError(f"pybullet: texture '{texture.name}' must be a square 2-D "
-                                 "array")
-        placements = self._place(float(depth_m))
+        placements = self._place(float(depth_m), FAR_M / 2)
         ident = self._chain(pixels)
         self._texture = texture
         self._depth = float(depth_m)
@@ -333,8 +296,7 @@ class PybulletBackend(Backend):
             self._pb.resetBasePositionAndOrientation(self._bodies[index], list(centre),
                                                      [0.0, 0.0, 0.0, 1.0],
                                                      physicsClientId=self._client)
-        self._hit = self._cast_gaze() if self.params.scene is not None else GazeHit(
-            self._depth, STIMULUS)
+        self._update_hit()
 
     def _chain(self, pixels: np.ndarray) -> int:
         """The mip chain of ``pixels``, made once (by identity: names need not be unique)."""
@@ -352,30 +314,13 @@ class PybulletBackend(Backend):
         self._pb.changeVisualShape(body, -1, textureUniqueId=self._textures[key],
                                    physicsClientId=self._client)
 
-    def _place(self, depth_m: float) -> tuple[tuple[float, float, float], ...]:
-        """The objects' centres for a stimulus at ``depth_m``, each checked in view."""
-        scene = self.params.scene
-        if scene is None:
-            return ()
-        problems = scene.view_problems(self.camera, self.vergence_limits, depth_m)
-        placements = scene.placements(depth_m)
-        for index, (item, centre) in enumerate(zip(scene.objects, placements, strict=True)):
-            if centre[2] + item.half_extents_m[2] >= FAR_M / 2:
-                problems.append(f"objects.{index} reaches beyond z = {FAR_M / 2:g} m")
-        if problems:
-            raise ComponentError("pybullet: at the stimulus depth "
-                                 f"{depth_m:g} m: scene." + "; scene.".join(problems))
-        return placements
-
     def _cast_gaze(self) -> GazeHit:
         """``rayTest`` from the head's origin along +z: the first body and its distance."""
         hit = self._pb.rayTest([0.0, 0.0, 0.0], [0.0, 0.0, FAR_M],
                                physicsClientId=self._client)[0]
         body = int(hit[0])
         if body < 0 or body not in self._surface_of:
-            raise ComponentError(f"pybullet: at the stimulus depth {self._depth:g} m the "
-                                 "cyclopean gaze ray meets no surface of the scene: add a "
-                                 "background")
+            raise self._no_surface()
         distance = float(hit[2]) * FAR_M
         surface = self._surface_of[body]
         if surface != STIMULUS:  # Bullet casts at a sphere within ~3 mm: solve it exactly
@@ -392,39 +337,17 @@ class PybulletBackend(Backend):
         if self._texture is None:
             raise ComponentError("pybullet: no stimulus yet")
         chain = self._mips[id(self._texture.pixels)]
-        size = self._texture.pixels.shape[0]
-        return self._level(chain, self._depth * size / (self.camera.focal_px
-                                                        * self.params.plane_size_m))
+        return self._level(chain, self._plane_texels_per_pixel(self._texture.pixels.shape[0]))
 
     @staticmethod
     def _level(chain: list[np.ndarray], texels_per_pixel: float) -> int:
         """log2 of the texels per pixel, rounded and clamped to the chain."""
         if len(chain) == 1:
             return 0
-        level = min(max(math.log2(max(texels_per_pixel, 1e-9)), 0.0), len(chain) - 1.0)
-        return round(level)
+        return round(mip_level(texels_per_pixel, len(chain)))
 
-    def set_vergence(self, vergence_deg: float) -> float:
-        lo, hi = self.vergence_limits
-        self._vergence = float(min(max(vergence_deg, lo), hi))
+    def _eyes_moved(self) -> None:
         self._views.clear()
-        return self._vergence
-
-    @property
-    def vergence_deg(self) -> float:
-        return self._vergence
-
-    @property
-    def depth_m(self) -> float:
-        return self._hit.depth_m if self.params.scene is not None else self._depth
-
-    def gaze_hit(self) -> GazeHit:
-        return self._hit
-
-    @property
-    def placements(self) -> tuple[tuple[float, float, float], ...]:
-        """Where the scene's objects stand for the current stimulus (head frame, m)."""
-        return self._placements
 
     def eye_pose(self, eye: Eye) -> tuple[np.ndarray, np.ndarray]:
         """The eye camera's camera-to-world rotation (CV axes: x right, y down, z along the
@@ -453,12 +376,8 @@ class PybulletBackend(Backend):
 
     # --- rendering -----------------------------------------------------------------
 
-    def render(self, eye: Eye, box: Box) -> np.ndarray:
-        self._check_open()
-        if self._texture is None:
-            raise ComponentError("pybullet: render called before set_stimulus")
-        return render_on_sensor(box, self.camera.sensor,
-                                lambda inner: self._render_inside(eye, inner))
+    def _has_stimulus(self) -> bool:
+        return self._texture is not None
 
     def _render_inside(self, eye: Eye, box: Box) -> np.ndarray:
         pb = self._pb
@@ -478,15 +397,9 @@ class PybulletBackend(Backend):
 
     # --- lifetime ------------------------------------------------------------------
 
-    def _check_open(self) -> None:
-        if self._closed:
-            raise ComponentError("pybullet: the backend is closed")
-
     def provenance(self) -> dict[str, str]:
         """pybullet's renderer: TinyRenderer, in software on the CPU (no GL)."""
         return {"renderer": "pybullet TinyRenderer (software, CPU)"}
 
-    def close(self) -> None:
-        if not self._closed:
-            self._closed = True
-            self._pb.disconnect(physicsClientId=self._client)
+    def _release(self) -> None:
+        self._pb.disconnect(physicsClientId=self._client)
