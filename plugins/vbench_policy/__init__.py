@@ -6,10 +6,9 @@ from __future__ import annotations
 from vbench import hookimpl
 from vbench.api import ControllerRegistrar
 from vbench_policy.controller import PolicyController
-from vbench_policy.layout import observe, stereo
 from vbench_policy.params import PolicyParams
 
-__all__ = ["PolicyController", "PolicyParams", "observe", "stereo"]
+__all__ = ["PolicyController", "PolicyParams"]
 
 
 @hookimpl

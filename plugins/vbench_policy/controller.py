@@ -23,7 +23,7 @@ from vbench.api import (
     ControllerContext,
     StereoFrame,
 )
-from vbench_policy.layout import Observation, observe
+from vbench.observation_layout import Layout, Observation
 from vbench_policy.params import PolicyParams
 from vbench_policy.safe_load import MAX_ACTION_DEG, load_weights_only
 
@@ -37,6 +37,8 @@ class PolicyController(Controller):
         self.params = params
         self.observation_size = (params.window, params.window)
         self.actions = np.asarray(PAPER_ACTIONS_DEG, dtype=np.float64)
+        self.layout = Layout(params.observation, params.window, params.levels,
+                             params.fine_window)
         self.rng = context.rng
         self.training = True
         self._policy: Policy | None = None
@@ -51,8 +53,7 @@ class PolicyController(Controller):
 
     def observation(self, frame: StereoFrame) -> Observation:
         """The observation the env would give for ``frame``."""
-        p = self.params
-        return observe(frame, p.observation, p.levels, p.fine_window)
+        return self.layout.observe(frame)
 
     def act(self, frame: StereoFrame, new_stimulus: bool) -> float:
         policy = self._policy or self._load()

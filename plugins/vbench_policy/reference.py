@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from vbench.api import PAPER_ACTIONS_DEG
-from vbench_policy.layout import Observation
+from vbench.observation_layout import Observation
 
 #: The index of the zero action in vbench.api.PAPER_ACTIONS_DEG.
 HOLD = PAPER_ACTIONS_DEG.index(0.0)

@@ -85,17 +85,22 @@ def test_multiscale_and_reduced_layouts() -> None:
     assert small.observation_space.shape == (2, 32, 32)
 
 
-def test_the_plugin_builds_the_observation_exactly_as_the_env() -> None:
-    from vbench_policy.layout import observe
+def test_the_policy_controller_observes_through_the_env_layout(registry: Registry) -> None:
+    """The plugin hands its layout parameters to the env's own :class:`Layout`."""
+    from vbench.api import ControllerContext
 
     rng = np.random.default_rng(0)
     frame = StereoFrame(rng.random((128, 128), dtype=np.float32),
                         rng.random((128, 128), dtype=np.float32))
+    spec = registry.get("controller", "policy")
     for kind in ("stereo", "multiscale"):
         for levels in (0, 2, 3):
-            mine = vbench.gym.Layout(kind, 128, levels, 72).observe(frame)
-            theirs = observe(frame, kind, levels, 72)
-            assert gym.utils.env_checker.data_equivalence(mine, theirs, exact=True)
+            params = spec.validate({"observation": kind, "levels": levels, "fine_window": 64})
+            controller = spec.factory(params, ControllerContext(np.random.default_rng(0),
+                                                                np.random.SeedSequence(0)))
+            mine = vbench.gym.Layout(kind, 128, levels, 64).observe(frame)
+            assert gym.utils.env_checker.data_equivalence(mine, controller.observation(frame),
+                                                          exact=True)
 
 
 class _Replay(Controller):

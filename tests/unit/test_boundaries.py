@@ -11,7 +11,8 @@ CORE = REPO / "benchmark" / "vbench"
 PLUGINS = sorted((REPO / "plugins").glob("vbench_*"))
 #: What a plugin may import of the core: the contracts, their helpers and the test kit.
 PUBLIC = {"vbench", "vbench.api", "vbench.imaging", "vbench.geometry", "vbench.testing",
-          "vbench.components", "vbench.deferred", "vbench.eye_safety", "vbench.robot_backend"}
+          "vbench.components", "vbench.deferred", "vbench.eye_safety", "vbench.robot_backend",
+          "vbench.observation_layout"}
 #: Packages of plugins/ that register nothing: libraries several plugins share (the iCub
 #: head's eye chain, which both physics simulators load).
 SHARED = {"vbench_headmodel"}
