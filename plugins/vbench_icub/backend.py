@@ -18,31 +18,24 @@ from typing import Any
 
 import numpy as np
 
-from vbench.api import BackendContext, CameraModel, ComponentError, Texture
-from vbench.eye_safety import (
-    Watchdog,
-    capped_target,
-    motion_timeout_s,
-    overlap_limits,
-)
-from vbench.robot_backend import RobotBackend
-from vbench_icub import stimulus, yarp_env
+from vbench.api import BackendContext, CameraModel, ComponentError
+from vbench.eye_safety import Watchdog, motion_timeout_s, overlap_limits
+from vbench.robot_backend import RobotBackend, ShownStimulus, StimulusProvider
+from vbench_icub import yarp_env
 from vbench_icub.cameras_client import StereoCameras
 from vbench_icub.head import Head
 from vbench_icub.network import name_server_answers, require_name_server
 from vbench_icub.params import IcubParams
-from vbench_icub.providers import (
-    FixedStimulus,
-    OperatorStimulus,
-    PortStimulus,
-    StimulusProvider,
-)
+from vbench_icub.providers import PortStimulus
+from vbench_robotkit.stimuli import FixedStimulus, OperatorStimulus
 
 _instances = itertools.count()  # local port names stay unique within a process
 
 
 class IcubBackend(RobotBackend):
     """An iCub's head and eyes over YARP (``vbench icub sim`` simulates one)."""
+
+    params: IcubParams
 
     def __init__(self, params: IcubParams) -> None:
         self.params = p = params
@@ -53,9 +46,6 @@ class IcubBackend(RobotBackend):
         self._cameras: StereoCameras | None = None
         self._stimulus: StimulusProvider | None = None
         self._watchdog = Watchdog("icub", "vergence joint", self._stop_vergence)
-        self._frames: tuple[np.ndarray, np.ndarray] | None = None
-        self._frames_after = 0.0
-        self._shown: stimulus.Shown | None = None
         self._server_checked = time.monotonic()
         #: this client's ports are named under it
         self.local_prefix = local = f"{p.local_prefix.rstrip('/')}/{os.getpid()}-{next(_instances)}"
@@ -116,19 +106,12 @@ class IcubBackend(RobotBackend):
 
     # --- the Backend contract --------------------------------------------------------
 
-    def set_stimulus(self, texture: Texture, depth_m: float) -> None:
-        self._watchdog.check_alive()
-        if depth_m <= 0:
-            raise ComponentError(f"icub: stimulus depth must be positive, got {depth_m}")
-        assert self._stimulus is not None
-        try:
-            self._check_name_server()
-            shown = self._stimulus.show(texture, depth_m)
-        except ComponentError as exc:
-            self._watchdog.fail(str(exc))
-        self._shown = shown
-        self._frames = None
-        self._frames_after = max(self._frames_after, float(self._yarp.now()))
+    def _before_show(self) -> None:
+        self._check_name_server()
+
+    def _shown_since(self, shown: ShownStimulus) -> float:
+        """Now, on YARP's clock (the cameras' stamps'): the port has shown it by then."""
+        return float(self._yarp.now())
 
     def _check_name_server(self) -> None:
         """The name server still answers (asked at most every ``name_server_check_s``).
@@ -147,34 +130,22 @@ class IcubBackend(RobotBackend):
         contact = self._yarp.Network.getNameServerContact()
         return f"{contact.getHost()}:{contact.getPort()}"
 
-    def set_vergence(self, vergence_deg: float) -> float:
-        self._watchdog.check_alive()
+    def _move(self, target_deg: float) -> float:
         assert self._head is not None
         p = self.params
-        target = capped_target(vergence_deg, self._vergence, p.max_step_deg,
-                               self.vergence_limits)
-        try:
-            self._watchdog.moving = True
-            self._head.move(p.vergence_joint, target)
-            if p.wait == "motion_done":
-                done = self._head.wait_motion_done(
-                    p.vergence_joint, self._motion_timeout(abs(target - self._vergence)))
-                self._watchdog.moving = False
-            else:
-                done = float(self._yarp.now())
-            if p.settle_s > 0:
-                time.sleep(p.settle_s)
-            done += p.settle_s
-            self._frames_after = max(done, self._frames_after)
-            self._frames = self._take_pair()  # by then a reading after `done` is in, too
-            self._vergence = self._head.wait_encoder_after(p.vergence_joint, done, p.timeout_s)
-            self._watchdog.moving = False
-        except ComponentError as exc:
-            self._watchdog.fail(str(exc))
-        except BaseException:  # Ctrl-C (KeyboardInterrupt), or anything else: stop the eyes
-            self._watchdog.halt()
-            raise
-        return self._vergence
+        self._head.move(p.vergence_joint, target_deg)
+        if p.wait != "motion_done":
+            return float(self._yarp.now())
+        done = self._head.wait_motion_done(
+            p.vergence_joint, self._motion_timeout(abs(target_deg - self._vergence)))
+        self._watchdog.moving = False
+        return done
+
+    def _measured_vergence(self, after_s: float) -> float:
+        """The encoder's reading after ``after_s`` (by then one is in: the pair is)."""
+        assert self._head is not None
+        p = self.params
+        return self._head.wait_encoder_after(p.vergence_joint, after_s, p.timeout_s)
 
     def _take_pair(self) -> tuple[np.ndarray, np.ndarray]:
         assert self._cameras is not None
@@ -188,15 +159,11 @@ class IcubBackend(RobotBackend):
         if self._head is not None:
             self._head.stop(self.params.vergence_joint)
 
-    def close(self) -> None:
-        """Stop a motion under way; close every port and the control board (safe twice)."""
-        self._watchdog.halt()
+    def _release(self) -> None:
+        """Close the cameras' ports, the control board and YARP's network."""
         if self._cameras is not None:
             self._cameras.close()
             self._cameras = None
-        if self._stimulus is not None:
-            self._stimulus.close()
-            self._stimulus = None
         if self._head is not None:
             self._head.close()
             self._head = None

@@ -27,6 +27,7 @@ from vbench.components import build_backend
 from vbench_icub import stimulus, yarp_env
 from vbench_icub.head import Head
 from vbench_icub.images import ImageWriter, gray_to_rgb8
+from vbench_robotkit.stimuli import Shown
 
 VERGENCE_JOINT = 5
 POLL_S = 0.001  # how often the encoders are looked at
@@ -39,7 +40,7 @@ class StimulusServer:
     def __init__(self, yarp: Any, name: str, backend: Backend, lock: threading.Lock) -> None:
         self._yarp, self._backend, self._lock = yarp, backend, lock
         self._textures: dict[str, Texture] = {}
-        self.shown: stimulus.Shown | None = None
+        self.shown: Shown | None = None
         self._port = yarp.RpcServer()
         if not self._port.open(name):
             raise RuntimeError(f"cannot open the stimulus port {name}")
@@ -76,7 +77,7 @@ class StimulusServer:
                 return
             with self._lock:
                 self._backend.set_stimulus(texture, depth)
-                self.shown = stimulus.Shown(key, self._backend.depth_m, float(self._yarp.now()))
+                self.shown = Shown(key, self._backend.depth_m, float(self._yarp.now()))
             self._add_shown(reply)
         elif verb == "status":
             if self.shown is None:

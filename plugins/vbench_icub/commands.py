@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import json
-from typing import Any
-
 import click
 
 from vbench_icub import install, sim, stimulus, yarp_env
+from vbench_robotkit.cli import parse_param
 
 
 def _say(message: str) -> None:
@@ -47,16 +45,6 @@ def yarp_env_command(shell: bool) -> None:
         click.echo(f"export {name}={env[name]}:${name}")
 
 
-def _parse_param(text: str) -> tuple[str, Any]:
-    key, sep, value = text.partition("=")
-    if not sep or not key:
-        raise click.BadParameter(f"{text!r}: expected KEY=VALUE")
-    try:
-        return key, json.loads(value)
-    except json.JSONDecodeError:
-        return key, value
-
-
 @icub.command("sim")
 @click.option("--backend", default="planar", show_default=True,
               help="The vbench backend that renders the cameras.")
@@ -80,7 +68,7 @@ def sim_command(backend: str, backend_params: tuple[str, ...], robot: str, fps: 
     camera process; stops them all on Ctrl-C or SIGTERM.
     """
     options = sim.SimOptions(robot=robot.rstrip("/"), backend=backend,
-                             backend_params=dict(_parse_param(p) for p in backend_params),
+                             backend_params=dict(parse_param(p) for p in backend_params),
                              fps=fps, speed_deg_s=speed_deg_s, stimulus_port=stimulus_port,
                              server_port=server_port)
     code = sim.run(options, _say)

@@ -28,7 +28,7 @@ from vbench.api import VbenchError
 from vbench_icub import stimulus, yarp_env
 from vbench_icub.head import Head
 from vbench_icub.network import LOCAL_HOSTS, configured_server
-from vbench_icub.processes import Child, wait_until, watch
+from vbench_robotkit.processes import Child, wait_until, watch
 
 HEAD_CONFIG = Path(__file__).resolve().parent / "config" / "head.ini"
 JOINTS = 6

@@ -9,39 +9,21 @@ Requests and replies are YARP bottles (``yarp rpc /vbench/stimulus:i`` works by 
 - ``status`` -> ``shown KEY DEPTH TIME`` or ``none``;
 - anything else -> ``fail MESSAGE``.
 
-A key names a texture by its pixels (``name#digest``): two textures that share a name
-are not confused.
+A key names a texture by its pixels (``name#digest``,
+:func:`vbench_robotkit.stimuli.texture_key`): two textures that share a name are not
+confused.
 """
 
 from __future__ import annotations
 
 import base64
-import hashlib
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from vbench.api import Texture
+from vbench_robotkit.stimuli import Shown
 
 DEFAULT_PORT = "/vbench/stimulus:i"
-
-
-@dataclass(frozen=True)
-class Shown:
-    """What the stimulus port says it shows."""
-
-    key: str
-    depth_m: float
-    since_s: float
-
-
-def texture_key(texture: Texture) -> str:
-    """``name#digest``: the texture's name and the first 12 hex digits of its pixels' sha1."""
-    pixels = np.ascontiguousarray(texture.pixels, dtype=np.float32)
-    digest = hashlib.sha1(pixels.tobytes() + str(pixels.shape).encode()).hexdigest()[:12]
-    name = "".join(ch if ch.isalnum() or ch in "-_.:/" else "_" for ch in texture.name)
-    return f"{name or 'texture'}#{digest}"
 
 
 def encode_pixels(pixels: np.ndarray) -> str:

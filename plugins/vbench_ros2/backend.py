@@ -12,15 +12,13 @@ the topic, then no further motion), Ctrl-C holds the eyes where they are.
 from __future__ import annotations
 
 import sys
-import time
 
 import numpy as np
 
-from vbench.api import BackendContext, CameraModel, ComponentError, Texture
+from vbench.api import BackendContext, CameraModel, ComponentError
 from vbench.eye_safety import Watchdog, capped_target, overlap_limits
-from vbench.robot_backend import RobotBackend
-from vbench_icub.providers import FixedStimulus, OperatorStimulus, StimulusProvider
-from vbench_icub.stimulus import Shown
+from vbench.robot_backend import RobotBackend, StimulusProvider
+from vbench_robotkit.stimuli import FixedStimulus, OperatorStimulus
 from vbench_ros2.cameras import pair_after
 from vbench_ros2.exclusive import HeadLock
 from vbench_ros2.eyes import EyeSplit
@@ -33,6 +31,8 @@ from vbench_ros2.providers import TopicStimulus
 class Ros2Backend(RobotBackend):
     """A stereo head's eyes and cameras over ROS 2 (``vbench ros2 sim`` simulates one)."""
 
+    params: Ros2Params
+
     def __init__(self, params: Ros2Params) -> None:
         self.params = p = params
         self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
@@ -41,9 +41,7 @@ class Ros2Backend(RobotBackend):
         self._lock: HeadLock | None = None
         self._stimulus: StimulusProvider | None = None
         self._watchdog = Watchdog("ros2", "eyes", self._hold)
-        self._frames: tuple[np.ndarray, np.ndarray] | None = None
-        self._frames_after = 0.0
-        self._shown: Shown | None = None
+        self._reached: JointReading | None = None
         try:
             self._link = link = HeadLink(p)
             self._lock = HeadLock(link.domain_id, link.command_topic)
@@ -103,43 +101,22 @@ class Ros2Backend(RobotBackend):
 
     # --- the Backend contract --------------------------------------------------------
 
-    def set_stimulus(self, texture: Texture, depth_m: float) -> None:
-        self._watchdog.check_alive()
-        if depth_m <= 0:
-            raise ComponentError(f"ros2: stimulus depth must be positive, got {depth_m}")
-        assert self._stimulus is not None and self._link is not None
+    def _before_show(self) -> None:
+        """The head's topics have one publisher each still."""
+        assert self._link is not None
         p = self.params
-        try:
-            self._link.require_one_publisher([p.left_image_topic, p.right_image_topic,
-                                              p.joint_states_topic])
-            shown = self._stimulus.show(texture, depth_m)
-        except ComponentError as exc:
-            self._watchdog.fail(str(exc))
-        self._shown = shown
-        self._frames = None
-        self._frames_after = max(self._frames_after, shown.since_s)
+        self._link.require_one_publisher([p.left_image_topic, p.right_image_topic,
+                                          p.joint_states_topic])
 
-    def set_vergence(self, vergence_deg: float) -> float:
-        self._watchdog.check_alive()
-        p = self.params
-        target = capped_target(vergence_deg, self._vergence, p.max_step_deg,
-                               self.vergence_limits)
-        try:
-            self._watchdog.moving = True
-            start = self.head.reading()
-            reached = self._go(target, start)
-            self._watchdog.moving = False
-            if p.settle_s > 0:
-                time.sleep(p.settle_s)
-            self._frames_after = max(reached.stamp_s + p.settle_s, self._frames_after)
-            self._frames = self._take_pair()
-            self._vergence = self._measured(reached)
-        except ComponentError as exc:
-            self._watchdog.fail(str(exc))
-        except BaseException:  # Ctrl-C (KeyboardInterrupt), or anything else: stop the eyes
-            self._watchdog.halt()
-            raise
-        return self._vergence
+    def _move(self, target_deg: float) -> float:
+        """To ``target_deg``; the stamp of the joint state that shows it reached."""
+        self._reached = self._go(target_deg, self.head.reading())
+        self._watchdog.moving = False
+        return self._reached.stamp_s
+
+    def _measured_vergence(self, after_s: float) -> float:
+        assert self._reached is not None
+        return self._measured(self._reached)
 
     def _go(self, vergence_deg: float, start: JointReading) -> JointReading:
         """Move to ``vergence_deg`` from ``start``; the reading that shows it reached."""
@@ -163,12 +140,8 @@ class Ros2Backend(RobotBackend):
         if self._link is not None:
             self.head.hold()
 
-    def close(self) -> None:
-        """Hold a motion under way; leave the ROS graph (safe twice)."""
-        self._watchdog.halt()
-        if self._stimulus is not None:
-            self._stimulus.close()
-            self._stimulus = None
+    def _release(self) -> None:
+        """Leave the ROS graph; release the head's lock."""
         if self._link is not None:
             self._link.close()
             self._link = None

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from vbench_icub.commands import _parse_param
+from vbench_robotkit.cli import parse_param
 from vbench_ros2 import sim
 from vbench_ros2.images import SIM_ENCODINGS
 from vbench_ros2.ros_env import DOMAIN_ID_MAX
@@ -42,7 +42,7 @@ def sim_command(domain_id: int, backend: str, backend_params: tuple[str, ...], f
     discovery on localhost only; stops them on Ctrl-C or SIGTERM.
     """
     options = sim.SimOptions(domain_id=domain_id, backend=backend,
-                             backend_params=dict(_parse_param(p) for p in backend_params),
+                             backend_params=dict(parse_param(p) for p in backend_params),
                              fps=fps, speed_deg_s=speed_deg_s, rate_hz=rate_hz,
                              encoding=encoding)
     code = sim.run(options, _say)

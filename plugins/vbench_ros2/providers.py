@@ -1,4 +1,4 @@
-"""The stimulus shown to the head: the sim's stimulus topics, or icub's fixed and operator.
+"""The stimulus shown to the head: the sim's stimulus topics, or robotkit's fixed and operator.
 
 :class:`TopicStimulus` asks ``vbench ros2 sim`` (:mod:`vbench_ros2.stimulus`): the
 pixels go once per texture (again if the sim answers ``unknown``, e.g. restarted).
@@ -9,7 +9,7 @@ from __future__ import annotations
 import itertools
 
 from vbench.api import ComponentError, Texture
-from vbench_icub.stimulus import Shown, texture_key
+from vbench_robotkit.stimuli import Shown, texture_key
 from vbench_ros2.link import HeadLink
 from vbench_ros2.stimulus import REQUEST, StimulusReply, StimulusRequest
 

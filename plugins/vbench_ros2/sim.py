@@ -26,7 +26,7 @@ from types import FrameType
 from typing import Any
 
 from vbench.api import VbenchError
-from vbench_icub.processes import Child, wait_until, watch
+from vbench_robotkit.processes import Child, wait_until, watch
 from vbench_ros2 import ros_env
 from vbench_ros2.images import SIM_ENCODINGS
 from vbench_ros2.params import COMMAND_TOPICS

@@ -14,12 +14,11 @@ PUBLIC = {"vbench", "vbench.api", "vbench.imaging", "vbench.geometry", "vbench.t
           "vbench.components", "vbench.deferred", "vbench.eye_safety", "vbench.robot_backend",
           "vbench.observation_layout"}
 #: Packages of plugins/ that register nothing: libraries several plugins share (the iCub
-#: head's eye chain, which both physics simulators load).
-SHARED = {"vbench_headmodel"}
-#: A plugin that builds on another's modules, by name: ros2 shows its stimuli and runs its
-#: sim's processes as icub does (to move into a shared package with the shape work).
-BUILDS_ON = {"vbench_ros2": {"vbench_icub.providers", "vbench_icub.stimulus",
-                             "vbench_icub.processes", "vbench_icub.commands"}}
+#: head's eye chain and the simulated-head backend base, which planar, mujoco and pybullet
+#: build on; the robots' stimuli, sim processes and command-line parsing, icub's and ros2's).
+SHARED = {"vbench_headmodel", "vbench_robotkit"}
+#: A plugin that builds on another's modules, by name (none: what two share is in SHARED).
+BUILDS_ON: dict[str, set[str]] = {}
 
 
 def imported_modules(path: Path) -> set[str]:

@@ -1,4 +1,4 @@
-"""Child processes of the simulator: logged to files, stopped with it, never orphaned."""
+"""Child processes of a simulated robot: logged to files, stopped with it, never orphaned."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ def _die_with_parent() -> None:  # runs in the child between fork and exec
 
 
 class Child:
-    """A process started by the simulator; its output goes to ``log``."""
+    """A process started by a simulator; its output goes to ``log``."""
 
     def __init__(self, name: str, argv: Sequence[str], env: Mapping[str, str],
                  log: Path) -> None:
