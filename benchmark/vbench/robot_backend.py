@@ -10,7 +10,7 @@ settles, takes the first stereo pair after the motion and reports the measured v
 (:meth:`~RobotBackend._release`). ``render`` crops the pair taken after the last motion
 (taking one if none was).
 
-A subclass sets ``params`` (with ``max_step_deg`` and ``settle_s``), ``_watchdog``
+A subclass is built from its ``params`` (with ``max_step_deg`` and ``settle_s``), sets ``_watchdog``
 (:class:`vbench.eye_safety.Watchdog`), ``_stimulus`` (its provider) and ``_vergence``
 (the measured one), and takes a pair with :meth:`~RobotBackend._take_pair`.
 """
@@ -19,11 +19,11 @@ from __future__ import annotations
 
 import time
 from abc import abstractmethod
-from typing import Protocol
+from typing import Generic, Protocol, Self, TypeVar
 
 import numpy as np
 
-from vbench.api import Backend, Box, ComponentError, Eye, Texture
+from vbench.api import Backend, BackendContext, Box, ComponentError, Eye, Texture
 from vbench.eye_safety import Watchdog, capped_target, crop_frame
 
 
@@ -55,16 +55,26 @@ class StepParams(Protocol):
     def settle_s(self) -> float: ...
 
 
-class RobotBackend(Backend):
+P = TypeVar("P", bound=StepParams)
+
+
+class RobotBackend(Backend, Generic[P]):
     """The image and state side of a backend that drives a real (or simulated) head."""
 
-    params: StepParams
     _watchdog: Watchdog
     _vergence: float
     _frames: tuple[np.ndarray, np.ndarray] | None = None
     _frames_after = 0.0
     _shown: ShownStimulus | None = None
     _stimulus: StimulusProvider | None = None
+
+    def __init__(self, params: P) -> None:
+        self.params = params
+
+    @classmethod
+    def create(cls, params: P, context: BackendContext | None = None) -> Self:
+        """The backend factory: ``(params, context)`` (the context is not used)."""
+        return cls(params)
 
     # --- hooks ---------------------------------------------------------------------
 

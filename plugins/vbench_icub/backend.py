@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from vbench.api import BackendContext, CameraModel, ComponentError
+from vbench.api import CameraModel, ComponentError
 from vbench.eye_safety import Watchdog, motion_timeout_s, overlap_limits
 from vbench.robot_backend import RobotBackend, ShownStimulus, StimulusProvider
 from vbench_icub import yarp_env
@@ -32,13 +32,12 @@ from vbench_robotkit.stimuli import FixedStimulus, OperatorStimulus
 _instances = itertools.count()  # local port names stay unique within a process
 
 
-class IcubBackend(RobotBackend):
+class IcubBackend(RobotBackend[IcubParams]):
     """An iCub's head and eyes over YARP (``vbench icub sim`` simulates one)."""
 
-    params: IcubParams
-
     def __init__(self, params: IcubParams) -> None:
-        self.params = p = params
+        super().__init__(params)
+        p = params
         self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
         self._yarp: Any = yarp_env.import_yarp()
         self._yarp.Network.init()
@@ -64,11 +63,6 @@ class IcubBackend(RobotBackend):
         except BaseException:
             self.close()
             raise
-
-    @classmethod
-    def create(cls, params: IcubParams, context: BackendContext | None = None) -> IcubBackend:
-        """The backend factory: ``(params, context)`` (the context is not used)."""
-        return cls(params)
 
     # --- set-up --------------------------------------------------------------------
 

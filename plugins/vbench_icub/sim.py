@@ -12,23 +12,18 @@ answers, and stops everything on SIGINT or SIGTERM. The logs of its parts are ke
 from __future__ import annotations
 
 import json
-import shutil
-import signal
 import subprocess
 import sys
-import tempfile
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 from vbench.api import VbenchError
 from vbench_icub import stimulus, yarp_env
 from vbench_icub.head import Head
 from vbench_icub.network import LOCAL_HOSTS, configured_server
-from vbench_robotkit.processes import Child, wait_until, watch
+from vbench_robotkit.processes import Child, Supervisor, wait_until
 
 HEAD_CONFIG = Path(__file__).resolve().parent / "config" / "head.ini"
 JOINTS = 6
@@ -59,34 +54,22 @@ def run(options: SimOptions, say: Callable[[str], None]) -> int:
     env = yarp_env.subprocess_env(prefix=prefix)
     yarp = yarp_env.import_yarp()
     yarp.Network.init()
-    logs = Path(tempfile.mkdtemp(prefix="vbench-icub-sim-"))
-    children: list[Child] = []
-    stop = threading.Event()
-
-    def on_signal(signum: int, frame: FrameType | None) -> None:
-        stop.set()
-
-    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
-        say(f"logs in {logs}")
-        server = configured_server(yarp)
-        if server is None or not yarp.Network.checkNetwork(1.0):
-            children.append(_start_name_server(yarp, server, options, prefix, env, logs, say))
-        children.append(_start_head(yarp, options, prefix, env, logs, say))
-        children.append(_start_cameras(yarp, options, env, logs, say))
-        print("ready", flush=True)
-        code = watch(children, stop, say)
+        with Supervisor("vbench-icub-sim-") as supervisor:
+            logs, children = supervisor.logs, supervisor.children
+            say(f"logs in {logs}")
+            server = configured_server(yarp)
+            if server is None or not yarp.Network.checkNetwork(1.0):
+                children.append(_start_name_server(yarp, server, options, prefix, env, logs,
+                                                   say))
+            children.append(_start_head(yarp, options, prefix, env, logs, say))
+            children.append(_start_cameras(yarp, options, env, logs, say))
+            print("ready", flush=True)
+            return supervisor.watch(say)
     except RuntimeError as exc:
         raise SimError(str(exc)) from None
     finally:
-        for child in reversed(children):
-            child.stop()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
         yarp.Network.fini()
-    if code == 0:  # nothing went wrong: the logs go (kept, and named, otherwise)
-        shutil.rmtree(logs, ignore_errors=True)
-    return code
 
 
 def _announce(child: Child, what: str, say: Callable[[str], None]) -> None:

@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import shutil
 import signal
 import subprocess
+import tempfile
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from types import FrameType, TracebackType
+from typing import Any
 
 PR_SET_PDEATHSIG = 1
 
@@ -76,3 +80,41 @@ def watch(children: list[Child], stop: threading.Event, say: Callable[[str], Non
                     f"{child.log}:\n{child.tail()}")
     say("stopping")
     return 1 if failed else 0
+
+
+class Supervisor:
+    """A sim's children under one stop: SIGINT and SIGTERM set :attr:`stop`.
+
+    Leaving the ``with`` block stops the children (the last started first) and restores
+    the signal handlers; the logs (in :attr:`logs`) go when :meth:`watch` saw nothing go
+    wrong, and are kept (and named) otherwise.
+    """
+
+    def __init__(self, prefix: str) -> None:
+        self.logs = Path(tempfile.mkdtemp(prefix=prefix))
+        self.children: list[Child] = []
+        self.stop = threading.Event()
+        self.code: int | None = None
+        self._previous: dict[int, Any] = {}
+
+    def __enter__(self) -> Supervisor:
+        def on_signal(signum: int, frame: FrameType | None) -> None:
+            self.stop.set()
+
+        self._previous = {sig: signal.signal(sig, on_signal)
+                          for sig in (signal.SIGINT, signal.SIGTERM)}
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None,
+                 trace: TracebackType | None) -> None:
+        for child in reversed(self.children):
+            child.stop()
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        if error is None and self.code == 0:
+            shutil.rmtree(self.logs, ignore_errors=True)
+
+    def watch(self, say: Callable[[str], None]) -> int:
+        """:func:`watch` the children until a signal: 0 if none exited meanwhile."""
+        self.code = watch(self.children, self.stop, say)
+        return self.code

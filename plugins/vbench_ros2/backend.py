@@ -15,7 +15,7 @@ import sys
 
 import numpy as np
 
-from vbench.api import BackendContext, CameraModel, ComponentError
+from vbench.api import CameraModel, ComponentError
 from vbench.eye_safety import Watchdog, capped_target, overlap_limits
 from vbench.robot_backend import RobotBackend, StimulusProvider
 from vbench_robotkit.stimuli import FixedStimulus, OperatorStimulus
@@ -28,13 +28,12 @@ from vbench_ros2.params import Ros2Params
 from vbench_ros2.providers import TopicStimulus
 
 
-class Ros2Backend(RobotBackend):
+class Ros2Backend(RobotBackend[Ros2Params]):
     """A stereo head's eyes and cameras over ROS 2 (``vbench ros2 sim`` simulates one)."""
 
-    params: Ros2Params
-
     def __init__(self, params: Ros2Params) -> None:
-        self.params = p = params
+        super().__init__(params)
+        p = params
         self.camera = CameraModel(p.width, p.height, p.focal_px, p.baseline_m)
         self.split = EyeSplit(p.pan_sign, p.version_deg)
         self._link: HeadLink | None = None
@@ -61,11 +60,6 @@ class Ros2Backend(RobotBackend):
         except BaseException:
             self.close()
             raise
-
-    @classmethod
-    def create(cls, params: Ros2Params, context: BackendContext | None = None) -> Ros2Backend:
-        """The backend factory: ``(params, context)`` (the context is not used)."""
-        return cls(params)
 
     def _discover(self, link: HeadLink) -> None:
         """Wait for a publisher on each of the head's topics and a controller; one each."""

@@ -13,20 +13,15 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
-import signal
 import sys
-import tempfile
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 from vbench.api import VbenchError
-from vbench_robotkit.processes import Child, wait_until, watch
+from vbench_robotkit.processes import Child, Supervisor, wait_until
 from vbench_ros2 import ros_env
 from vbench_ros2.images import SIM_ENCODINGS
 from vbench_ros2.params import COMMAND_TOPICS
@@ -71,55 +66,42 @@ def run(options: SimOptions, say: Callable[[str], None]) -> int:
     ros = ros_env.load()
     context = ros_env.open_context(options.domain_id, localhost_only=True)
     watcher = ros.node.Node(f"vbench_sim_watch_{os.getpid()}", context=context)
-    logs = Path(tempfile.mkdtemp(prefix="vbench-ros2-sim-"))
-    children: list[Child] = []
-    stop = threading.Event()
-
-    def on_signal(signum: int, frame: FrameType | None) -> None:
-        stop.set()
-
-    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
-        say(f"ROS domain {options.domain_id}, discovery on localhost only; logs in {logs}")
-        _refuse_a_second_head(watcher, options)
-        # both at once (the cameras' start-up, a JIT compilation, is the longer)
-        children.append(_start(
-            "controller", [sys.executable, "-m", "vbench_ros2.sim_controller", "--domain-id",
-                           str(options.domain_id), "--joints", ",".join(JOINTS), "--speed",
-                           str(options.speed_deg_s), "--rate", str(options.rate_hz)],
-            env, logs, f"joints {', '.join(JOINTS)} on {JOINT_STATES}, commands on "
-                       f"{', '.join(COMMAND_TOPICS.values())}"))
-        children.append(_start(
-            "cameras", [sys.executable, "-m", "vbench_ros2.sim_cameras", "--domain-id",
-                        str(options.domain_id), "--backend", options.backend,
-                        "--backend-params", json.dumps(options.backend_params), "--fps",
-                        str(options.fps), "--encoding", options.encoding],
-            env, logs, f"{options.backend} rendering {LEFT_TOPIC}, {RIGHT_TOPIC} "
-                       f"({options.encoding}); stimulus {STIMULUS_TOPIC}/*"))
-        wait_until(lambda: watcher.count_publishers(JOINT_STATES) > 0
-                   and all(watcher.count_subscribers(topic) > 0
-                           for topic in COMMAND_TOPICS.values()),
-                   children[0], f"topics {JOINT_STATES}, commands", options.startup_timeout_s)
-        wait_until(lambda: all(watcher.count_publishers(topic) > 0
-                               for topic in (LEFT_TOPIC, RIGHT_TOPIC))
-                   and watcher.count_subscribers(f"{STIMULUS_TOPIC}/{REQUEST}") > 0,
-                   children[-1], f"topics {LEFT_TOPIC}, {RIGHT_TOPIC}",
-                   options.startup_timeout_s)
-        # a head discovered late, or started meanwhile: look for discovery's time again
-        _refuse_a_second_head(watcher, options, own=1)
-        print("ready", flush=True)
-        code = watch(children, stop, say)
+        with Supervisor("vbench-ros2-sim-") as supervisor:
+            logs, children = supervisor.logs, supervisor.children
+            say(f"ROS domain {options.domain_id}, discovery on localhost only; logs in {logs}")
+            _refuse_a_second_head(watcher, options)
+            # both at once (the cameras' start-up, a JIT compilation, is the longer)
+            children.append(_start(
+                "controller", [sys.executable, "-m", "vbench_ros2.sim_controller", "--domain-id",
+                               str(options.domain_id), "--joints", ",".join(JOINTS), "--speed",
+                               str(options.speed_deg_s), "--rate", str(options.rate_hz)],
+                env, logs, f"joints {', '.join(JOINTS)} on {JOINT_STATES}, commands on "
+                           f"{', '.join(COMMAND_TOPICS.values())}"))
+            children.append(_start(
+                "cameras", [sys.executable, "-m", "vbench_ros2.sim_cameras", "--domain-id",
+                            str(options.domain_id), "--backend", options.backend,
+                            "--backend-params", json.dumps(options.backend_params), "--fps",
+                            str(options.fps), "--encoding", options.encoding],
+                env, logs, f"{options.backend} rendering {LEFT_TOPIC}, {RIGHT_TOPIC} "
+                           f"({options.encoding}); stimulus {STIMULUS_TOPIC}/*"))
+            wait_until(lambda: watcher.count_publishers(JOINT_STATES) > 0
+                       and all(watcher.count_subscribers(topic) > 0
+                               for topic in COMMAND_TOPICS.values()),
+                       children[0], f"topics {JOINT_STATES}, commands", options.startup_timeout_s)
+            wait_until(lambda: all(watcher.count_publishers(topic) > 0
+                                   for topic in (LEFT_TOPIC, RIGHT_TOPIC))
+                       and watcher.count_subscribers(f"{STIMULUS_TOPIC}/{REQUEST}") > 0,
+                       children[-1], f"topics {LEFT_TOPIC}, {RIGHT_TOPIC}",
+                       options.startup_timeout_s)
+            # a head discovered late, or started meanwhile: look for discovery's time again
+            _refuse_a_second_head(watcher, options, own=1)
+            print("ready", flush=True)
+            return supervisor.watch(say)
     except RuntimeError as exc:
         raise SimError(str(exc)) from None
     finally:
-        for child in reversed(children):
-            child.stop()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
         context.try_shutdown()
-    if code == 0:  # nothing went wrong: the logs go (kept, and named, otherwise)
-        shutil.rmtree(logs, ignore_errors=True)
-    return code
 
 
 def _refuse_a_second_head(watcher: Any, options: SimOptions, own: int = 0,
