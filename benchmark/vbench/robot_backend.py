@@ -10,9 +10,10 @@ settles, takes the first stereo pair after the motion and reports the measured v
 (:meth:`~RobotBackend._release`). ``render`` crops the pair taken after the last motion
 (taking one if none was).
 
-A subclass is built from its ``params`` (with ``max_step_deg`` and ``settle_s``), sets ``_watchdog``
-(:class:`vbench.eye_safety.Watchdog`), ``_stimulus`` (its provider) and ``_vergence``
-(the measured one), and takes a pair with :meth:`~RobotBackend._take_pair`.
+A subclass is built from its ``params`` (with ``max_step_deg`` and ``settle_s``); it
+sets ``_watchdog`` (:class:`vbench.eye_safety.Watchdog`), ``_stimulus`` (its provider)
+and ``_vergence`` (the measured one), and takes a pair with
+:meth:`~RobotBackend._take_pair`.
 """
 
 from __future__ import annotations
