@@ -34,7 +34,10 @@ backend = { name = "planar" }
 
 [[conditions]]
 id = "planar-tuned"
-backend = { name = "planar", params = { sampling = "trilinear", width = 256, background = 0.25, vergence_max_deg = 15.0 } }
+
+[conditions.backend]
+name = "planar"
+params = { sampling = "trilinear", width = 256, background = 0.25, vergence_max_deg = 15.0 }
 
 [[conditions]]
 id = "mujoco"
