@@ -177,7 +177,7 @@ class JobSpec:
 
 
 @dataclass(frozen=True)
-class Provenance:
+class JobOrigin:
     """Where a result came from: the scenario file and the code's git revision."""
 
     scenario_file: str

@@ -24,7 +24,7 @@ from vbench.imaging import pyramid_matrix, pyramid_reduce
 if TYPE_CHECKING:
     from gymnasium import spaces
 
-Kind = Literal["stereo", "multiscale"]
+LayoutKind = Literal["stereo", "multiscale"]
 Observation = np.ndarray | dict[str, np.ndarray]
 
 
@@ -32,7 +32,7 @@ Observation = np.ndarray | dict[str, np.ndarray]
 class Layout:
     """How a frame becomes an observation (see the module docstring)."""
 
-    kind: Kind = "stereo"
+    kind: LayoutKind = "stereo"
     window: int = 128
     levels: int = 0
     fine_window: int = 72

@@ -24,10 +24,10 @@ from vbench.errors import ComponentError
 
 ENTRY_POINT_GROUP = "vbench"
 
-Kind = Literal["backend", "perturbation", "controller", "texture_set", "executor"]
+ComponentKind = Literal["backend", "perturbation", "controller", "texture_set", "executor"]
 
 #: Component kinds and the registration hook of each.
-KINDS: dict[Kind, str] = {
+KINDS: dict[ComponentKind, str] = {
     "backend": "vbench_register_backends",
     "perturbation": "vbench_register_perturbations",
     "controller": "vbench_register_controllers",
@@ -43,7 +43,7 @@ class ComponentSpec:
     ``argument`` (texture sets) names the parameter that ``"name:VALUE"`` sets.
     """
 
-    kind: Kind
+    kind: ComponentKind
     name: str
     factory: Callable[[Any, Any], Any]
     params: type[Params]
@@ -91,24 +91,24 @@ class PluginInfo:
     module: str
     distribution: str
     version: str
-    registered: list[tuple[Kind, str]] = field(default_factory=list)
+    registered: list[tuple[ComponentKind, str]] = field(default_factory=list)
 
 
 @dataclass
 class Registry:
     """Every component registered by the loaded plugins, by kind and name."""
 
-    components: dict[Kind, dict[str, ComponentSpec]] = field(
+    components: dict[ComponentKind, dict[str, ComponentSpec]] = field(
         default_factory=lambda: {kind: {} for kind in KINDS})
     plugins: dict[str, PluginInfo] = field(default_factory=dict)
     failures: list[PluginFailure] = field(default_factory=list)
     manager: pluggy.PluginManager = field(
         default_factory=lambda: pluggy.PluginManager(ENTRY_POINT_GROUP))
 
-    def names(self, kind: Kind) -> list[str]:
+    def names(self, kind: ComponentKind) -> list[str]:
         return sorted(self.components[kind])
 
-    def get(self, kind: Kind, name: str) -> ComponentSpec:
+    def get(self, kind: ComponentKind, name: str) -> ComponentSpec:
         """The named component, or a :class:`ComponentError` with a did-you-mean."""
         known = self.components[kind]
         if name in known:
@@ -149,7 +149,7 @@ def _entry_points() -> list[metadata.EntryPoint]:
     return [seen[name] for name in sorted(seen)]
 
 
-def _registrar(registry: Registry, plugin: str, kind: Kind) -> Callable[..., None]:
+def _registrar(registry: Registry, plugin: str, kind: ComponentKind) -> Callable[..., None]:
     """The ``register`` callback a plugin's hook of ``kind`` receives."""
     def register(name: str, factory: Callable[[Any, Any], Any], *,
                  params: type[Params], description: str = "",

@@ -20,7 +20,7 @@ from vbench.jobs import (
     SeedChoice,
     TextureChoices,
 )
-from vbench.plugins import Kind, Registry
+from vbench.plugins import ComponentKind, Registry
 from vbench.results import ResultStore, RunRow
 from vbench.textures import texture_choice
 
@@ -42,7 +42,7 @@ def job_of(stored: StoredJob, registry: Registry) -> JobSpec:
     """A stored job's :class:`JobSpec`, every component's parameters validated again (its
     key is the stored one unless a plugin changed)."""
 
-    def configured(kind: Kind, entry: StoredComponent, location: str) -> Configured:
+    def configured(kind: ComponentKind, entry: StoredComponent, location: str) -> Configured:
         spec = registry.get(kind, entry.name)
         return Configured(entry.name, spec.parse(entry.params, location))
 

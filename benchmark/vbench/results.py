@@ -30,7 +30,7 @@ import numpy as np
 
 from vbench.errors import VbenchError
 from vbench.job_record import KEY_VERSION, KEY_VERSIONS, StoredJob, decode_job
-from vbench.jobs import JobResult, JobSpec, Provenance
+from vbench.jobs import JobOrigin, JobResult, JobSpec
 from vbench.schema import ProtocolConfig
 
 SCHEMA_VERSION = 2
@@ -255,7 +255,7 @@ class ResultStore:
                 self._db.execute("SELECT job_key, host, pid, heartbeat FROM claims ORDER BY "
                                  "job_key")]
 
-    def _upsert(self, job: JobSpec, provenance: Provenance, **columns: Any) -> int:
+    def _upsert(self, job: JobSpec, provenance: JobOrigin, **columns: Any) -> int:
         if job.key_version != self.key_version:
             raise VbenchError(f"{self.path}: its jobs are keyed at version {self.key_version}, "
                               f"not {job.key_version} ({job.title})")
@@ -276,7 +276,7 @@ class ResultStore:
                                      (job.key,)).fetchone()
         return int(run_id)
 
-    def record_finished(self, job: JobSpec, result: JobResult, provenance: Provenance) -> int:
+    def record_finished(self, job: JobSpec, result: JobResult, provenance: JobOrigin) -> int:
         """Store a finished run with its series and files, in one transaction."""
         with self._db:
             run_id = self._upsert(
@@ -297,7 +297,7 @@ class ResultStore:
                                   result.artifacts.items()])
         return run_id
 
-    def record_failed(self, job: JobSpec, provenance: Provenance, error: str,
+    def record_failed(self, job: JobSpec, provenance: JobOrigin, error: str,
                       traceback: str | None) -> None:
         """Store a failed run (a rerun retries it); drops what a previous attempt left."""
         with self._db:

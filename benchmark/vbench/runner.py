@@ -24,7 +24,7 @@ from vbench import metrics_catalog as catalog
 from vbench.api import Executor, ExecutorContext, JobOutcome, Params
 from vbench.errors import ComponentError, StorageError, VbenchError
 from vbench.execution import execute
-from vbench.jobs import JobResult, JobSpec, Provenance
+from vbench.jobs import JobOrigin, JobResult, JobSpec
 from vbench.plugins import Registry
 from vbench.progress import progress_view
 from vbench.results import ResultStore
@@ -205,7 +205,7 @@ def run_scenarios(scenarios: Sequence[Scenario], store: ResultStore, registry: R
     finished = store.finished_keys()
     summary = RunSummary(total=0, skipped=0)
     todo: list[JobSpec] = []
-    provenances: dict[str, Provenance] = {}
+    provenances: dict[str, JobOrigin] = {}
     revision = git_revision()
     for scenario in scenarios:
         jobs = scenario.jobs(store.key_version)
@@ -217,7 +217,7 @@ def run_scenarios(scenarios: Sequence[Scenario], store: ResultStore, registry: R
                       f"{scenario.seeds} seed(s)); {len(jobs) - len(mine)} already finished")
         for line in scenario.warnings:
             console.print(f"[yellow]warning[/] {escape(line)}")
-        provenance = Provenance(scenario.path, revision)
+        provenance = JobOrigin(scenario.path, revision)
         provenances.update((job.key, provenance) for job in mine)
         todo += mine
     if not todo:
@@ -259,7 +259,7 @@ def _title(job: JobSpec, scenarios: int) -> str:
 
 
 def _store_result(store: ResultStore, job: JobSpec, result: JobResult,
-                  provenance: Provenance, console: Console) -> None:
+                  provenance: JobOrigin, console: Console) -> None:
     """Write the run's files beside the database, then the run itself (its files too)."""
     if result.artifacts:
         directory = artifact_directory(store, job)

@@ -33,7 +33,7 @@ from vbench.jobs import (
     TextureChoices,
     TextureSetChoice,
 )
-from vbench.plugins import Kind, Registry
+from vbench.plugins import ComponentKind, Registry
 from vbench.scenario_components import ComponentChecker, Produced
 from vbench.schedules import InsultSchedule
 from vbench.schema import CONDITION_SECTIONS, ComponentConfig, EvalConfig, ScenarioDocument
@@ -293,7 +293,7 @@ def _resolve(document: ScenarioDocument, check: ComponentChecker, seeds: int
     check.problems = []
     warnings: list[str] = []
 
-    def configured(kind: Kind, location: str, config: ComponentConfig,
+    def configured(kind: ComponentKind, location: str, config: ComponentConfig,
                    runs: int = seeds) -> Configured | None:
         params = check.params(kind, location, config.name, config.params, runs)
         return None if params is None else Configured(config.name, params)
@@ -344,8 +344,8 @@ def _coverage_warning(test: EvalConfig, choice: TextureSetChoice, count: int) ->
 def _component_problems(raw: dict[str, Any], registry: Registry) -> list[str]:
     """Best-effort plugin checks of a document whose core schema did not validate (the
     same checks as a valid one's, of what can be read)."""
-    entries: list[tuple[Kind, str, Any]] = [("backend", "backend", raw.get("backend"))]
-    sections: tuple[tuple[Kind, str], ...] = (("perturbation", "perturbations"),
+    entries: list[tuple[ComponentKind, str, Any]] = [("backend", "backend", raw.get("backend"))]
+    sections: tuple[tuple[ComponentKind, str], ...] = (("perturbation", "perturbations"),
                                               ("controller", "controllers"))
     for kind, section in sections:
         items = raw.get(section)

@@ -16,7 +16,7 @@ from vbench import startfiles
 from vbench.api import Params
 from vbench.errors import ComponentError
 from vbench.jobs import TextureSetChoice
-from vbench.plugins import Kind, Registry
+from vbench.plugins import ComponentKind, Registry
 from vbench.schema import ComponentConfig
 from vbench.textures import load_texture_set, scene_set_problems, texture_choice
 from vbench.validation import describe_errors
@@ -36,7 +36,7 @@ class ComponentChecker:
         self.problems: list[str] = []
         self._sizes: dict[str, int] = {}  # texture set reference -> how many textures
 
-    def params(self, kind: Kind, location: str, name: str, raw: Mapping[str, Any],
+    def params(self, kind: ComponentKind, location: str, name: str, raw: Mapping[str, Any],
                runs: int | None = None) -> Params | None:
         """A component's validated parameters (None: a problem was noted); with ``runs``
         its start files must exist for that many seeds."""

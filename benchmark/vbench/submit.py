@@ -13,7 +13,7 @@ from vbench import catalog, startfiles
 from vbench.errors import VbenchError
 from vbench.execution import RECORDED_DISTRIBUTIONS
 from vbench.leaderboard import checkpoint_values
-from vbench.plugins import Kind, Registry
+from vbench.plugins import ComponentKind, Registry
 from vbench.restore import stored_job
 from vbench.results import ResultStore, RunRow
 from vbench.submission import (
@@ -98,7 +98,7 @@ def _plugins(runs: list[RunRow], registry: Registry) -> list[PluginVersion]:
     used: set[str] = set()
     for run in runs:
         config = run.config
-        components: list[tuple[Kind, str]] = [("backend", config.backend.name),
+        components: list[tuple[ComponentKind, str]] = [("backend", config.backend.name),
                       ("controller", config.controller.name),
                       *(("perturbation", item.name) for item in config.perturbations)]
         for role in ("train", "test"):

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from vbench.job_record import KEY_VERSION, decode_job, version1_form, versioned_form
-from vbench.jobs import JobResult, Provenance
+from vbench.jobs import JobOrigin, JobResult
 from vbench.plugins import Registry
 from vbench.results import ResultStore
 from vbench.scenario import load_scenario
@@ -81,7 +81,7 @@ def test_a_store_knows_its_key_version(tmp_path: Path, registry: Registry) -> No
     with ResultStore(db) as store:
         assert store.key_version == 1
         with pytest.raises(Exception, match="keyed at version 1, not 2"):
-            store.record_finished(job, JobResult({}, {}), Provenance("x", None))
+            store.record_finished(job, JobResult({}, {}), JobOrigin("x", None))
     with sqlite3.connect(db) as connection:
         connection.execute("INSERT INTO meta VALUES ('key_version', '7')")
     with pytest.raises(Exception, match="keyed at version 7"):

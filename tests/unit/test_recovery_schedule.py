@@ -10,7 +10,7 @@ from support import write_scenario
 
 from vbench.api import Controller, Perturbation, StereoFrame
 from vbench.errors import ScenarioError
-from vbench.jobs import JobResult, Provenance
+from vbench.jobs import JobOrigin, JobResult
 from vbench.observation import Eyes, ScheduledPerturbation
 from vbench.plugins import Registry
 from vbench.protocol import make_schedule, run_phase
@@ -140,7 +140,7 @@ def test_stored_schedules_read_back_to_the_same_job(tmp_path: Path, registry: Re
     with ResultStore(tmp_path / "r.db") as store:
         for job in jobs:
             store.record_finished(job, JobResult({"ame_final": 1.0}, {}),
-                                  Provenance("x.toml", None))
+                                  JobOrigin("x.toml", None))
         runs = {run.job_key: run for run in store.runs()}
     for job in jobs:
         back = stored_job(runs[job.key], registry)

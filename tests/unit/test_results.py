@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from vbench.errors import VbenchError
-from vbench.jobs import JobResult, JobSpec, Provenance
+from vbench.jobs import JobOrigin, JobResult, JobSpec
 from vbench.plugins import default_registry
 from vbench.results import SCHEMA_VERSION, ResultStore
 from vbench.scenario import build_scenario
 
-SOURCE = Provenance("s.toml", None)
+SOURCE = JobOrigin("s.toml", None)
 
 
 def make_job(seed: int = 0) -> JobSpec:
@@ -36,7 +36,7 @@ def test_a_finished_run_round_trips(tmp_path: Path) -> None:
         assert store.finished_keys() == set()
         store.record_finished(make_job(), JobResult(
             {"ame_final": 0.5}, series, {"state": b"\x00\x01"}, {"vbench": "0.1"}, 1.5,
-            {"train_s": 1.2}), Provenance("s.toml", "abc"))
+            {"train_s": 1.2}), JobOrigin("s.toml", "abc"))
     with ResultStore(db) as store:
         assert store.finished_keys() == {make_job().key}
         (run,) = store.runs()

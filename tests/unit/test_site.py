@@ -13,7 +13,7 @@ from vbench.job_record import StoredPerturbation
 from vbench.metrics import Estimate, bootstrap_mean
 from vbench.schedules import InsultSchedule
 from vbench.site.aggregates import performance_profile, probability_of_improvement
-from vbench.site.overview import Condition, by_condition, entries, grid
+from vbench.site.overview import RankedCondition, by_condition, entries, grid
 from vbench.site.pages import interval_bar
 from vbench.site.paper import paper_values
 from vbench.site.records import (
@@ -76,9 +76,9 @@ def test_the_overview_keeps_one_entry_per_controller_and_condition() -> None:
                       ("zdf", "tilt 2"): "mine", ("zdf", "clean"): "mine",
                       ("ablation", "clean"): "mine"}  # more seeds win; ablations stay out
     ranked = dict(by_condition(found))
-    assert [e.controller for e in ranked[Condition("clean", "planar")]] == ["aec", "ablation",
+    assert [e.controller for e in ranked[RankedCondition("clean", "planar")]] == ["aec", "ablation",
                                                                              "zdf"]
-    assert list(ranked) == [Condition("clean", "planar"), Condition("tilt 2", "planar")]
+    assert list(ranked) == [RankedCondition("clean", "planar"), RankedCondition("tilt 2", "planar")]
     found_grid = grid(found)
     assert found_grid.controllers == ("aec", "zdf")  # the ablation ran on one insult only
     paper = {e.condition.insult: e.paper for e in found if e.controller == "aec"}

@@ -25,7 +25,7 @@ from gymnasium.error import ResetNeeded
 from vbench.api import PAPER_ACTIONS_DEG, Backend, StereoFrame, TextureSet
 from vbench.execution import build_components, job_seeds
 from vbench.gym.condition import PLACEHOLDER, resolve_condition
-from vbench.gym.layout import Kind, Layout, Observation
+from vbench.gym.layout import Layout, LayoutKind, Observation
 from vbench.gym.rewards import IntrinsicConfig, IntrinsicReward, RewardKind
 from vbench.jobs import ControllerChoice, JobSpec, SeedChoice
 from vbench.observation import Eyes
@@ -51,7 +51,7 @@ class VergenceEnv(gym.Env[Observation, Any]):
                  protocol: Mapping[str, Any] | None = None,
                  perturbations: Sequence[Mapping[str, Any]] | None = None,
                  reward: RewardKind = "error", intrinsic: Mapping[str, Any] | None = None,
-                 observation: Kind = "stereo", window: int = 128, levels: int = 0,
+                 observation: LayoutKind = "stereo", window: int = 128, levels: int = 0,
                  fine_window: int = 72, action: ActionKind = "discrete",
                  phase: Phase = "train", episode_stimuli: int = 1,
                  render_mode: str | None = None) -> None:

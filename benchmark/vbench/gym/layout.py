@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from vbench.observation_layout import Kind, Layout, Observation, stereo
+from vbench.observation_layout import Layout, LayoutKind, Observation, stereo
 
-__all__ = ["Kind", "Layout", "Observation", "stereo"]
+__all__ = ["Layout", "LayoutKind", "Observation", "stereo"]

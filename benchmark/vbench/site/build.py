@@ -19,10 +19,17 @@ import matplotlib.pyplot as plt
 from vbench.metrics import Estimate
 from vbench.site import pages
 from vbench.site.aggregates import Profile, performance_profile, probability_of_improvement
-from vbench.site.overview import HEADLINE_METRIC, Condition, Entry, Grid, by_condition, entries
+from vbench.site.overview import (
+    HEADLINE_METRIC,
+    Entry,
+    Grid,
+    RankedCondition,
+    by_condition,
+    entries,
+)
 from vbench.site.overview import grid as make_grid
 from vbench.site.paper import PAPER_SCENARIOS
-from vbench.site.records import Provenance, ScenarioRecord, read_records
+from vbench.site.records import ProvenanceGroup, ScenarioRecord, read_records
 
 ASSETS = ("site.css", "site.js", "tablesort.min.js", "tablesort.number.min.js",
           "tablesort.LICENCE")
@@ -83,7 +90,7 @@ def scenario_page(folder: Path, record: ScenarioRecord) -> str:
     if figures:
         body += ['<section id="figures"><h2>Figures</h2>', pages.figures_html(figures),
                  "</section>"]
-    body += ['<section id="provenance"><h2>Provenance</h2>',
+    body += ['<section id="provenance"><h2>ProvenanceGroup</h2>',
              "<p>The code and machines the runs came from (a dirty tree had uncommitted "
              "changes).</p>", pages.provenance_table(record.provenance), "</section>",
              "</main>"]
@@ -97,7 +104,7 @@ def _scores(found: Grid, controller: str) -> dict[str, list[float]]:
             for (name, condition), entry in found.cells.items() if name == controller}
 
 
-def _profiles(found: Grid) -> tuple[list[Profile], list[Condition]]:
+def _profiles(found: Grid) -> tuple[list[Profile], list[RankedCondition]]:
     controllers = list(found.controllers)
     common = found.common(controllers)
     while controllers and len(common) < 3:  # drop the least-covered until 3 are shared
@@ -178,19 +185,19 @@ def overview_page(folder: Path, records: Sequence[ScenarioRecord]) -> str:
                  pages.improvement_table(controllers, _improvements(found_grid, controllers)),
                  "</section>"]
     provenance = [p for r in records for p in r.provenance]
-    body += ['<section id="provenance"><h2>Provenance</h2>',
+    body += ['<section id="provenance"><h2>ProvenanceGroup</h2>',
              "<p>Every published run's code revision, versions and machine.</p>",
              pages.provenance_table(_merge(provenance)), "</section>", "</main>"]
     return pages.page("vbench leaderboard", "\n".join(body),
                       description="Vergence controllers ranked under camera insults")
 
 
-def _merge(entries_: Sequence[Provenance]) -> list[Provenance]:
-    merged: dict[tuple[str, bool, str, str], Provenance] = {}
+def _merge(entries_: Sequence[ProvenanceGroup]) -> list[ProvenanceGroup]:
+    merged: dict[tuple[str, bool, str, str], ProvenanceGroup] = {}
     for p in entries_:
         key = (p.revision, p.dirty, p.versions, p.host)
         old = merged.get(key)
-        merged[key] = p if old is None else Provenance(
+        merged[key] = p if old is None else ProvenanceGroup(
             p.revision, p.dirty, p.versions, p.host, min(old.first, p.first),
             max(old.last, p.last), old.runs + p.runs)
     return [merged[key] for key in sorted(merged)]

@@ -45,12 +45,12 @@ class Entry:
         return self.row.controller
 
     @property
-    def condition(self) -> Condition:
-        return Condition(self.row.insult, self.row.backend)
+    def condition(self) -> RankedCondition:
+        return RankedCondition(self.row.insult, self.row.backend)
 
 
 @dataclass(frozen=True, order=True)
-class Condition:
+class RankedCondition:
     """An insult on a backend: what the overview ranks controllers under."""
 
     insult: str
@@ -74,7 +74,7 @@ def _preference(entry: Entry) -> tuple[object, ...]:
 
 def entries(records: Sequence[ScenarioRecord]) -> list[Entry]:
     """One entry per (controller, condition) of the compared scenarios."""
-    best: dict[tuple[str, Condition], Entry] = {}
+    best: dict[tuple[str, RankedCondition], Entry] = {}
     for record in records:
         if record.scenario in OWN_PAGE_ONLY:
             continue
@@ -91,13 +91,13 @@ def entries(records: Sequence[ScenarioRecord]) -> list[Entry]:
     return list(best.values())
 
 
-def by_condition(found: Sequence[Entry]) -> list[tuple[Condition, list[Entry]]]:
+def by_condition(found: Sequence[Entry]) -> list[tuple[RankedCondition, list[Entry]]]:
     """Conditions in order, each with its entries ranked (lowest error first)."""
-    groups: dict[Condition, list[Entry]] = {}
+    groups: dict[RankedCondition, list[Entry]] = {}
     for entry in found:
         groups.setdefault(entry.condition, []).append(entry)
     return [(condition, sorted(groups[condition], key=lambda e: (e.score.mean, e.controller)))
-            for condition in sorted(groups, key=Condition.sort_key)]
+            for condition in sorted(groups, key=RankedCondition.sort_key)]
 
 
 @dataclass(frozen=True)
@@ -105,10 +105,10 @@ class Grid:
     """Controllers x conditions on the planar backend (the heat map)."""
 
     controllers: tuple[str, ...]
-    conditions: tuple[Condition, ...]
-    cells: dict[tuple[str, Condition], Entry]
+    conditions: tuple[RankedCondition, ...]
+    cells: dict[tuple[str, RankedCondition], Entry]
 
-    def common(self, controllers: Sequence[str]) -> list[Condition]:
+    def common(self, controllers: Sequence[str]) -> list[RankedCondition]:
         """The conditions every one of ``controllers`` ran under."""
         return [c for c in self.conditions
                 if all((name, c) in self.cells for name in controllers)]
@@ -118,8 +118,8 @@ def grid(found: Sequence[Entry]) -> Grid:
     """The heat map's grid: planar conditions, and the controllers seen under at least
     two of them (ablations seen only on the clean scene stay on their pages)."""
     planar = [e for e in found if e.row.backend == "planar"]
-    conditions = sorted({e.condition for e in planar}, key=Condition.sort_key)
-    seen: dict[str, set[Condition]] = {}
+    conditions = sorted({e.condition for e in planar}, key=RankedCondition.sort_key)
+    seen: dict[str, set[RankedCondition]] = {}
     for entry in planar:
         seen.setdefault(entry.controller, set()).add(entry.condition)
     controllers = sorted((name for name, where in seen.items() if len(where) >= 2),

@@ -17,9 +17,9 @@ from vbench import metrics_catalog as catalog
 from vbench.leaderboard import RECOVERY_COLUMNS
 from vbench.metrics import Estimate
 from vbench.site.aggregates import Profile
-from vbench.site.overview import Condition, Entry, Grid
+from vbench.site.overview import Entry, Grid, RankedCondition
 from vbench.site.paper import PaperValue, headline, paper_values
-from vbench.site.records import Provenance, RowRecord, ScenarioRecord
+from vbench.site.records import ProvenanceGroup, RowRecord, ScenarioRecord
 
 #: The error axis of every interval bar and of the heat map (deg, log scale).
 AXIS_LOW, AXIS_HIGH = 0.01, 20.0
@@ -104,7 +104,7 @@ def scenario_href(name: str) -> str:
 
 # --- the overview -----------------------------------------------------------------------
 
-def ranking_card(condition: Condition, ranked: Sequence[Entry]) -> str:
+def ranking_card(condition: RankedCondition, ranked: Sequence[Entry]) -> str:
     rows = []
     for rank, entry in enumerate(ranked, start=1):
         paper = headline(entry.paper, TEST)
@@ -176,7 +176,7 @@ def improvement_table(controllers: Sequence[str],
     return table(header, rows, css="improvement")
 
 
-def provenance_table(entries: Sequence[Provenance]) -> str:
+def provenance_table(entries: Sequence[ProvenanceGroup]) -> str:
     dirty = ' <strong class="dirty">dirty tree</strong>'
     rows = []
     for p in entries:
@@ -247,7 +247,7 @@ def figures_html(figures: Sequence[Figure]) -> str:
                      for f in figures)
 
 
-def profile_caption(profiles: Sequence[Profile], conditions: Sequence[Condition]) -> str:
+def profile_caption(profiles: Sequence[Profile], conditions: Sequence[RankedCondition]) -> str:
     names = ", ".join(p.controller for p in profiles)
     return (f"Performance profiles: the share of runs whose greedy test median is at most "
             f"each error (mean over the {len(conditions)} conditions all of {names} ran: "

@@ -56,7 +56,7 @@ class RowRecord:
 
 
 @dataclass(frozen=True)
-class Provenance:
+class ProvenanceGroup:
     """Runs that share a code revision, versions and machine."""
 
     revision: str
@@ -76,7 +76,7 @@ class ScenarioRecord:
     description: str
     columns: tuple[str, ...]
     rows: tuple[RowRecord, ...]
-    provenance: tuple[Provenance, ...] = field(default=())
+    provenance: tuple[ProvenanceGroup, ...] = field(default=())
 
     def path(self, folder: Path) -> Path:
         return folder / DATA_FOLDER / f"{self.scenario}.json"
@@ -132,7 +132,7 @@ def _description(runs: Iterable[RunRow]) -> str:
 PROVENANCE_KEYS = ("python", "numpy", "vbench", "numerics", "cpu", "gl_renderer", "renderer")
 
 
-def _provenance(runs: Iterable[RunRow]) -> tuple[Provenance, ...]:
+def _provenance(runs: Iterable[RunRow]) -> tuple[ProvenanceGroup, ...]:
     groups: dict[tuple[str, str, str], list[str]] = {}
     for run in runs:
         versions = ", ".join(f"{name} {version}" for name, version in sorted(run.versions.items())
@@ -142,7 +142,7 @@ def _provenance(runs: Iterable[RunRow]) -> tuple[Provenance, ...]:
     out = []
     for (revision, versions, host), dates in sorted(groups.items()):
         dirty = revision.endswith("-dirty")
-        out.append(Provenance(revision.removesuffix("-dirty"), dirty, versions, host,
+        out.append(ProvenanceGroup(revision.removesuffix("-dirty"), dirty, versions, host,
                               min(dates), max(dates), len(dates)))
     return tuple(out)
 
@@ -223,7 +223,7 @@ def read_record(path: Path) -> ScenarioRecord:
                    for run in row["runs"]), mark=row.get("mark", ""))
         for row in body["rows"])
     return ScenarioRecord(body["scenario"], body["description"], tuple(body["columns"]), rows,
-                          tuple(Provenance(**entry) for entry in body["provenance"]))
+                          tuple(ProvenanceGroup(**entry) for entry in body["provenance"]))
 
 
 def read_records(folder: Path) -> list[ScenarioRecord]:

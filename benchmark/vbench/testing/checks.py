@@ -32,7 +32,7 @@ from vbench.api import (
     TextureSet,
     TextureSetContext,
 )
-from vbench.plugins import ComponentSpec, Kind, default_registry
+from vbench.plugins import ComponentKind, ComponentSpec, default_registry
 from vbench.scene import SCENE_PARAM
 from vbench.testing.helpers import noise_texture, shifted_pair
 from vbench.textures import texture_resolver
@@ -59,7 +59,7 @@ class CheckReport:
     not_applicable: dict[str, str] = field(default_factory=dict)
 
 
-def component(kind: Kind, name: str, factory: Callable[[Any, Any], Any],
+def component(kind: ComponentKind, name: str, factory: Callable[[Any, Any], Any],
               params: type[Params], argument: str | None = None) -> ComponentSpec:
     """A component described in place (not registered), to check it before registering."""
     return ComponentSpec(kind, name, factory, params, description="", plugin="(in place)",
@@ -90,7 +90,7 @@ class _Checker:
         self.report.not_applicable[name] = why
 
 
-def _resolve(kind: Kind, target: str | ComponentSpec) -> ComponentSpec:
+def _resolve(kind: ComponentKind, target: str | ComponentSpec) -> ComponentSpec:
     if isinstance(target, ComponentSpec):
         if target.kind != kind:
             raise TypeError(f"{target.name} is a {target.kind}, not a {kind}")
@@ -636,7 +636,7 @@ def check_executor(target: str | ComponentSpec, *, params: Mapping[str, Any] | N
     return checker.report
 
 
-CHECKS: dict[Kind, Callable[..., CheckReport]] = {
+CHECKS: dict[ComponentKind, Callable[..., CheckReport]] = {
     "backend": check_backend, "perturbation": check_perturbation,
     "controller": check_controller, "texture_set": check_texture_set,
     "executor": check_executor}
