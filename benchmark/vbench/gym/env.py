@@ -1,8 +1,8 @@
 """VergenceEnv: vbench's vergence task as a Gymnasium environment.
 
-It walks the stimuli of one phase of a vbench job exactly as :func:`vbench.protocol.
-run_phase` does (on a new stimulus: set texture and depth, reset the vergence; observe;
-act; move the eyes, clipped), so ``reset(seed=i)`` shows the stimuli of the job of seed
+It drives the :class:`~vbench.stepper.ProtocolStepper` that :func:`vbench.protocol.
+run_phase` drives (on a new stimulus: set texture and depth, reset the vergence; the
+insults' schedules; observe; act; move the eyes, clipped), with the agent's actions, so ``reset(seed=i)`` shows the stimuli of the job of seed
 index ``i`` of the condition: the training schedule by default, the shared test
 sequence with ``phase="test"``. An episode is ``episode_stimuli`` stimuli of
 ``stimulus_period`` steps each; it ends truncated (the task has no terminal state).
@@ -22,7 +22,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
-from vbench.api import PAPER_ACTIONS_DEG, Backend, StereoFrame, TextureSet
+from vbench.api import PAPER_ACTIONS_DEG, StereoFrame, TextureSet
 from vbench.execution import build_components, job_seeds
 from vbench.gym.condition import PLACEHOLDER, resolve_condition
 from vbench.gym.layout import Kind, Layout, Observation
@@ -30,8 +30,9 @@ from vbench.gym.rewards import IntrinsicConfig, IntrinsicReward, RewardKind
 from vbench.jobs import ControllerChoice, JobSpec, SeedChoice
 from vbench.observation import Eyes
 from vbench.plugins import Registry, default_registry
-from vbench.protocol import Schedule, make_schedule
 from vbench.schema import PhaseConfig
+from vbench.stepper import ProtocolStepper
+from vbench.stimuli import StimulusStream
 from vbench.textures import load_texture_set
 
 #: The largest relative vergence change of the continuous action space, deg.
@@ -89,11 +90,10 @@ class VergenceEnv(gym.Env[Observation, Any]):
             spaces.Discrete(len(PAPER_ACTIONS_DEG)) if action == "discrete" else
             spaces.Box(-MAX_ACTION_DEG, MAX_ACTION_DEG, shape=(1,), dtype=np.float32))
         self._actions = np.asarray(PAPER_ACTIONS_DEG, dtype=np.float64)
-        self._backend: Backend | None = None
+        self._stepper: ProtocolStepper | None = None
         self._eyes: Eyes | None = None
         self._coder_eyes: Eyes | None = None
         self._coder: IntrinsicReward | None = None
-        self._pending: list[int] = []
         self._clip_warned = False
         self._frame: StereoFrame | None = None
         self._done = True
@@ -101,11 +101,10 @@ class VergenceEnv(gym.Env[Observation, Any]):
     # --- the job's components and stimuli ------------------------------------------------
 
     def _start(self, seed_index: int) -> None:
-        """Build the components of the job of ``seed_index`` and rewind its schedule."""
+        """Build the components of the job of ``seed_index`` and rewind its phase."""
         self.close()
         job = dataclasses.replace(self.job, seed=SeedChoice(self.job.seed.root, seed_index))
         parts = build_components(job, self.registry)
-        self._backend = parts.backend
         scheduled = parts.eyes.scheduled
         self._eyes = Eyes(parts.backend, scheduled, self.layout.frame_size)
         seeds = job_seeds(job.seed.root, seed_index)
@@ -115,54 +114,10 @@ class VergenceEnv(gym.Env[Observation, Any]):
             self._coder_eyes = (self._eyes if self._coder.frame_size == self.layout.frame_size
                                 else Eyes(parts.backend, scheduled, self._coder.frame_size))
         training = self.phase == "train"
-        # where the insults change still to come (onsets, offsets, a ramp's steps; those
-        # at 0 are in place from the start)
-        self._pending = sorted(point for point in self._eyes.change_points(
-            self.config.stimulus_period, self.config.iterations) if point > 0
-                               ) if training else []
-        for eyes in {id(e): e for e in (self._eyes, self._coder_eyes) if e}.values():
-            eyes.set_iteration(0 if training else None)
-        self._schedule_rng = np.random.default_rng(seeds.schedule if training else seeds.test)
-        self._schedule: Schedule = self._draw_schedule()
-        self._stimulus = 0  # of the phase: the index into the schedules drawn so far
-        self._offset = 0  # the index of the first stimulus of self._schedule
-
-    def _draw_schedule(self) -> Schedule:
-        return make_schedule(self.config, len(self.textures), self._schedule_rng)
-
-    def _begin_stimulus(self) -> None:
-        """Show the next stimulus of the phase and reset the vergence to its start."""
-        assert self._backend is not None
-        local = self._stimulus - self._offset
-        if local >= len(self._schedule.depths_m):  # past the job's schedule: draw on
-            self._offset += len(self._schedule.depths_m)
-            self._schedule, local = self._draw_schedule(), 0
-        texture = self.textures.textures[int(self._schedule.textures[local])]
-        self._depth = float(self._schedule.depths_m[local])
-        self._texture = texture.name
-        self._backend.set_stimulus(texture, self._depth)
-        self._backend.set_vergence(float(self._schedule.vergences_deg[local]))
-        self._iteration = self._stimulus * self.config.stimulus_period
-        self._stimulus += 1
-        self._frame = None
-        self._apply_onsets(new_stimulus=True)
-
-    def _apply_onsets(self, new_stimulus: bool) -> bool:
-        """Switch the insults as their schedules say (an onset, an offset, a ramp's
-        step) once that iteration has come; re-aim at the target then.
-
-        (A change inside a stimulus that an early ``reset()`` left takes effect on the
-        next stimulus, as it would have in vbench's loop by then.)
-        """
-        assert self._eyes is not None
-        onset = bool(self._pending) and self._pending[0] <= self._iteration
-        if onset:
-            self._pending = [o for o in self._pending if o > self._iteration]
-            for eyes in {id(e): e for e in (self._eyes, self._coder_eyes) if e}.values():
-                eyes.set_iteration(self._iteration)
-        if new_stimulus or onset:
-            self._target, self._nominal = self._eyes.target_vergence_deg()
-        return onset
+        stimuli = StimulusStream.drawn(self.config, self.textures, np.random.default_rng(
+            seeds.schedule if training else seeds.test))
+        self._stepper = ProtocolStepper(parts.backend, self._eyes, stimuli, training=training,
+                                        also=[self._coder_eyes] if self._coder_eyes else [])
 
     # --- the Gymnasium API ---------------------------------------------------------------
 
@@ -170,7 +125,7 @@ class VergenceEnv(gym.Env[Observation, Any]):
               ) -> tuple[Observation, dict[str, Any]]:
         """Start an episode on the next stimulus; ``seed=i``: on the first of job ``i``'s."""
         super().reset(seed=seed, options=options)
-        if seed is not None or self._backend is None:
+        if seed is not None or self._stepper is None:
             index = seed if seed is not None else int(self.np_random.integers(2**31))
             if index < 0:
                 raise ValueError(f"seed must be a non-negative integer, got {seed}")
@@ -178,7 +133,7 @@ class VergenceEnv(gym.Env[Observation, Any]):
             self._seed_index = index
         self._step = 0
         self._done = False
-        self._begin_stimulus()
+        self._running().next_stimulus()
         self._frame = None
         return self._observe(), self._info()
 
@@ -187,31 +142,32 @@ class VergenceEnv(gym.Env[Observation, Any]):
         if self._done:
             raise ResetNeeded("the episode has ended (truncated after "
                               f"{self.episode_steps} steps); call reset() before step()")
-        assert self._backend is not None and self._eyes is not None
-        change = self._action_deg(action)
-        self._backend.set_vergence(self._backend.vergence_deg + change)
+        stepper = self._running()
+        stepper.command(self._action_deg(action))
         self._step += 1
-        error = self._backend.vergence_deg - self._target
-        after: StereoFrame | None = None  # the frame after the action, if already rendered
-        if self._coder is not None:
-            assert self._coder_eyes is not None
-            coder_frame = self._coder_eyes.observe()
-            if self._coder_eyes is self._eyes:
-                after = coder_frame
-            reward = self._coder(coder_frame, new_stimulus=False)
-        else:
-            reward = -abs(error)
+        reward, after = self._reward(stepper.error_deg)
         truncated = self._step >= self.episode_steps
-        if not truncated and self._step % self.config.stimulus_period == 0:
-            self._begin_stimulus()
+        # the step that ends an episode moves on too, its stimulus left to reset()
+        if stepper.advance(show_stimulus=not truncated).view_changed:
             after = None
-        else:
-            self._iteration += 1
-            if self._apply_onsets(new_stimulus=False):
-                after = None
         self._frame = after
         self._done = truncated
         return self._observe(), float(reward), False, truncated, self._info()
+
+    def _reward(self, error_deg: float) -> tuple[float, StereoFrame | None]:
+        """The reward of the step just taken, and the frame after it if the intrinsic
+        reward rendered it through the observation's eyes."""
+        if self._coder is None:
+            return -abs(error_deg), None
+        assert self._coder_eyes is not None
+        coder_frame = self._coder_eyes.observe()
+        reward = self._coder(coder_frame, new_stimulus=False)
+        return reward, coder_frame if self._coder_eyes is self._eyes else None
+
+    def _running(self) -> ProtocolStepper:
+        if self._stepper is None:
+            raise ResetNeeded("call reset() before step()")
+        return self._stepper
 
     def _action_deg(self, action: Any) -> float:
         """The relative vergence change of an action, deg."""
@@ -241,13 +197,13 @@ class VergenceEnv(gym.Env[Observation, Any]):
         return self.layout.observe(self._frame)
 
     def _info(self) -> dict[str, Any]:
-        assert self._backend is not None
-        vergence = self._backend.vergence_deg
-        return {"error_deg": vergence - self._target, "target_deg": self._target,
-                "vergence_deg": vergence, "error_raw_deg": vergence - self._nominal,
-                "depth_m": self._depth, "texture": self._texture,
-                "stimulus": self._stimulus - 1, "iteration": self._iteration,
-                "seed_index": self._seed_index}
+        stepper = self._running()
+        assert stepper.shown is not None
+        return {"error_deg": stepper.error_deg, "target_deg": stepper.target_deg,
+                "vergence_deg": stepper.backend.vergence_deg,
+                "error_raw_deg": stepper.raw_error_deg, "depth_m": stepper.shown.depth_m,
+                "texture": stepper.shown.texture.name, "stimulus": stepper.stimulus,
+                "iteration": stepper.iteration, "seed_index": self._seed_index}
 
     def render(self) -> np.ndarray | None:
         """``rgb_array``: the left and right windows side by side, uint8 (H, 2W, 3)."""
@@ -261,9 +217,10 @@ class VergenceEnv(gym.Env[Observation, Any]):
         return np.repeat(pixels[:, :, None], 3, axis=2)
 
     def close(self) -> None:
-        if self._backend is not None:
-            self._backend.close()
-        self._backend = self._eyes = self._coder_eyes = None
+        if self._stepper is not None:
+            self._stepper.backend.close()
+        self._stepper = None
+        self._eyes = self._coder_eyes = None
         self._coder = None
         self._frame = None
         self._done = True
