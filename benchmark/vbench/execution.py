@@ -14,10 +14,10 @@ import tempfile
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
-from typing import TypeVar
+from typing import Literal, TypeVar
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -35,7 +35,7 @@ from vbench.api import (
     Perturbation,
     PerturbationContext,
 )
-from vbench.jobs import JobResult, JobSpec
+from vbench.jobs import JobResult, JobSpec, TextureSetChoice
 from vbench.metrics import LEARNED_PREFIX, evaluation_metrics, training_metrics
 from vbench.numerics import cpu_label, numerics_label
 from vbench.observation import Eyes, ScheduledPerturbation
@@ -43,7 +43,7 @@ from vbench.plugins import ComponentSpec, Registry, default_registry
 from vbench.protocol import PhaseRecord, ProgressCallback, make_schedule, run_phase
 from vbench.recovery import Schedule, recovery_metrics, schedule_events
 from vbench.schedules import ramped
-from vbench.schema import TrainConfig
+from vbench.schema import EvalConfig, TrainConfig
 from vbench.textures import load_texture_set
 
 TEST_STREAM = 2**31
@@ -144,53 +144,86 @@ def _checked(component: T, kind: type[T], what: str) -> T:
     return component
 
 
+PhaseName = Literal["train", "test"]
+
+
+@dataclass(frozen=True)
+class PhaseRun:
+    """One phase of a job as run: its name, config, textures and stimulus seed."""
+
+    name: PhaseName
+    config: TrainConfig | EvalConfig
+    textures: TextureSetChoice
+    seed: np.random.SeedSequence
+
+    @property
+    def training(self) -> bool:
+        return self.name == "train"
+
+
+def job_phases(job: JobSpec, seeds: JobSeeds) -> list[PhaseRun]:
+    """The phases a job runs, in order: training (if enabled), then the test (if enabled)."""
+    phases = [PhaseRun("train", job.protocol.train, job.textures.train, seeds.schedule),
+              PhaseRun("test", job.protocol.test, job.textures.test, seeds.test)]
+    return [phase for phase in phases if phase.config.enabled]
+
+
+@dataclass
+class JobRecords:
+    """What a job's phases give: metrics and series, and the training's timing."""
+
+    metrics: dict[str, float] = field(default_factory=dict)
+    series: dict[str, np.ndarray] = field(default_factory=dict)
+    timing: dict[str, float] = field(default_factory=dict)
+
+
 def run_job(job: JobSpec, reporter: JobReporter | None = None,
             registry: Registry | None = None) -> JobResult:
     """Train the job's controller, then test it; raise whatever a component raises."""
     registry = registry or default_registry()
     seeds = job_seeds(job.seed.root, job.seed.index)
-    train_config, test_config = job.protocol.train, job.protocol.test
     started = time.perf_counter()
     parts = build_components(job, registry)
-    backend, eyes, controller = parts.backend, parts.eyes, parts.controller
     try:
-        def progress(phase: str) -> ProgressCallback | None:
-            return None if reporter is None else (lambda d, t: reporter(phase, d, t))
-
-        metrics: dict[str, float] = {}
-        series: dict[str, np.ndarray] = {}
-        timing: dict[str, float] = {}
-        if train_config.enabled:
-            train_set = load_texture_set(registry, job.textures.train)
-            train_schedule = make_schedule(train_config, len(train_set),
-                                           np.random.default_rng(seeds.schedule))
-            train_started = time.perf_counter()
-            train = run_phase(backend, eyes, controller, train_set, train_schedule,
-                              training=True, progress=progress("train"))
-            train_seconds = time.perf_counter() - train_started
-            metrics.update(_train_metrics(train, train_config))
-            metrics.update(_recovery_metrics(job, train))
-            metrics.update(_action_metrics("train", train))
-            timing = {"train_s": train_seconds, "train_iterations_per_s":
-                      train_config.iterations / max(train_seconds, 1e-9)}
-            series.update(_series("train", train))
-        if test_config.enabled:
-            test_set = load_texture_set(registry, job.textures.test)
-            test_schedule = make_schedule(test_config, len(test_set),
-                                          np.random.default_rng(seeds.test))
-            test = run_phase(backend, eyes, controller, test_set, test_schedule,
-                             training=False, progress=progress("test"))
-            metrics.update(evaluation_metrics(test.errors, test_config.stimulus_period))
-            metrics["test_median_raw"] = evaluation_metrics(
-                test.raw_errors, test_config.stimulus_period)["test_median"]
-            metrics.update(_action_metrics("test", test))
-            series.update(_series("test", test))
-        metrics.update(learned_metrics(controller))
-        artifacts = _artifacts(controller)
-        recorded = {**versions(registry), **_renderer(backend)}
+        records = JobRecords()
+        for phase in job_phases(job, seeds):
+            _run_job_phase(job, phase, parts, registry, reporter, records)
+        records.metrics.update(learned_metrics(parts.controller))
+        artifacts = _artifacts(parts.controller)
+        recorded = {**versions(registry), **_renderer(parts.backend)}
     finally:
-        backend.close()
-    return JobResult(metrics, series, artifacts, recorded, time.perf_counter() - started, timing)
+        parts.backend.close()
+    return JobResult(records.metrics, records.series, artifacts, recorded,
+                     time.perf_counter() - started, records.timing)
+
+
+def _run_job_phase(job: JobSpec, phase: PhaseRun, parts: Components, registry: Registry,
+                   reporter: JobReporter | None, records: JobRecords) -> None:
+    """Run one phase of the job on its components, adding to ``records``."""
+    textures = load_texture_set(registry, phase.textures)
+    schedule = make_schedule(phase.config, len(textures), np.random.default_rng(phase.seed))
+    progress: ProgressCallback | None = None if reporter is None else (
+        lambda done, total: reporter(phase.name, done, total))
+    phase_started = time.perf_counter()
+    record = run_phase(parts.backend, parts.eyes, parts.controller, textures, schedule,
+                       training=phase.training, progress=progress)
+    seconds = time.perf_counter() - phase_started
+    records.metrics.update(_phase_metrics(job, phase, record))
+    records.series.update(_series(phase.name, record))
+    if phase.training:
+        records.timing.update({"train_s": seconds, "train_iterations_per_s":
+                               phase.config.iterations / max(seconds, 1e-9)})
+
+
+def _phase_metrics(job: JobSpec, phase: PhaseRun, record: PhaseRecord) -> dict[str, float]:
+    """The scores of a phase: training's AME and recovery, or the test's error; and how
+    often either's commands were clipped."""
+    if phase.training:
+        metrics = {**_train_metrics(record, job.protocol.train),
+                   **_recovery_metrics(job, record)}
+    else:
+        metrics = _test_metrics(record, job.protocol.test)
+    return {**metrics, **_action_metrics(phase.name, record)}
 
 
 def _renderer(backend: Backend) -> dict[str, str]:
@@ -208,6 +241,13 @@ def _train_metrics(record: PhaseRecord, config: TrainConfig) -> dict[str, float]
     raw = training_metrics(record.raw_errors, config.stimulus_period, config.ame_window,
                            config.tail_stimuli)
     metrics["ame_final_raw"] = raw["ame_final"]
+    return metrics
+
+
+def _test_metrics(record: PhaseRecord, config: EvalConfig) -> dict[str, float]:
+    metrics = evaluation_metrics(record.errors, config.stimulus_period)
+    metrics["test_median_raw"] = evaluation_metrics(
+        record.raw_errors, config.stimulus_period)["test_median"]
     return metrics
 
 

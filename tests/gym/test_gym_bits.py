@@ -78,5 +78,5 @@ def test_the_rollouts_match_the_env_before_the_stepper(name: str) -> None:
 
 
 if __name__ == "__main__" and sys.argv[1:] == ["--write"]:
-    EXPECTED.write_text(json.dumps({name: summary(rollout(kwargs))
-                                    for name, kwargs in ROLLOUTS.items()}, indent=1) + "\n", encoding="utf-8")
+    found = {name: summary(rollout(kwargs)) for name, kwargs in ROLLOUTS.items()}
+    EXPECTED.write_text(json.dumps(found, indent=1) + "\n", encoding="utf-8")

@@ -1,11 +1,13 @@
 """VergenceEnv: vbench's vergence task as a Gymnasium environment.
 
-It drives the :class:`~vbench.stepper.ProtocolStepper` that :func:`vbench.protocol.
-run_phase` drives (on a new stimulus: set texture and depth, reset the vergence; the
-insults' schedules; observe; act; move the eyes, clipped), with the agent's actions, so ``reset(seed=i)`` shows the stimuli of the job of seed
-index ``i`` of the condition: the training schedule by default, the shared test
-sequence with ``phase="test"``. An episode is ``episode_stimuli`` stimuli of
-``stimulus_period`` steps each; it ends truncated (the task has no terminal state).
+A thin adapter: it drives the :class:`~vbench.stepper.ProtocolStepper` that
+:func:`vbench.protocol.run_phase` drives (on a new stimulus: set texture and depth, reset
+the vergence; the insults' schedules; observe; act; move the eyes, clipped) with the
+agent's actions, and maps its state to observations, rewards and infos. So
+``reset(seed=i)`` shows the stimuli of the job of seed index ``i`` of the condition: the
+training schedule by default, the shared test sequence with ``phase="test"``. An episode
+is ``episode_stimuli`` stimuli of ``stimulus_period`` steps each; it ends truncated (the
+task has no terminal state).
 """
 
 from __future__ import annotations
