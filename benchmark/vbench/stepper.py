@@ -45,17 +45,17 @@ class ProtocolStepper:
     """The state of one phase: its stimulus, its insults, its target, its commands.
 
     ``training``: the insults follow their schedules (onsets, offsets, ramps) from
-    iteration 0; otherwise (the test) they stay as training leaves them. ``also``: more
+    iteration 0; otherwise (the test) they stay as training leaves them. ``other_eyes``: more
     eyes on the same insults, switched with ``eyes`` (the observation is ``eyes``').
     """
 
     def __init__(self, backend: Backend, eyes: Eyes, stimuli: StimulusStream, *,
-                 training: bool, also: Sequence[Eyes] = ()) -> None:
+                 training: bool, other_eyes: Sequence[Eyes] = ()) -> None:
         self.backend = backend
         self.eyes = eyes
         self.stimuli = stimuli
         self.period = stimuli.first.period
-        self._switched = list({id(e): e for e in (eyes, *also)}.values())
+        self._switched = list({id(e): e for e in (eyes, *other_eyes)}.values())
         # where the insults change still to come (those at 0 are in place from the start)
         self._changes = sorted(point for point in eyes.change_points(
             self.period, stimuli.first.iterations) if point > 0) if training else []

@@ -119,7 +119,7 @@ class VergenceEnv(gym.Env[Observation, Any]):
         stimuli = StimulusStream.drawn(self.config, self.textures, np.random.default_rng(
             seeds.schedule if training else seeds.test))
         self._stepper = ProtocolStepper(parts.backend, self._eyes, stimuli, training=training,
-                                        also=[self._coder_eyes] if self._coder_eyes else [])
+                                        other_eyes=[self._coder_eyes] if self._coder_eyes else [])
 
     # --- the Gymnasium API ---------------------------------------------------------------
 
