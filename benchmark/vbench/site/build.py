@@ -90,7 +90,7 @@ def scenario_page(folder: Path, record: ScenarioRecord) -> str:
     if figures:
         body += ['<section id="figures"><h2>Figures</h2>', pages.figures_html(figures),
                  "</section>"]
-    body += ['<section id="provenance"><h2>ProvenanceGroup</h2>',
+    body += ['<section id="provenance"><h2>Provenance</h2>',
              "<p>The code and machines the runs came from (a dirty tree had uncommitted "
              "changes).</p>", pages.provenance_table(record.provenance), "</section>",
              "</main>"]
@@ -185,7 +185,7 @@ def overview_page(folder: Path, records: Sequence[ScenarioRecord]) -> str:
                  pages.improvement_table(controllers, _improvements(found_grid, controllers)),
                  "</section>"]
     provenance = [p for r in records for p in r.provenance]
-    body += ['<section id="provenance"><h2>ProvenanceGroup</h2>',
+    body += ['<section id="provenance"><h2>Provenance</h2>',
              "<p>Every published run's code revision, versions and machine.</p>",
              pages.provenance_table(_merge(provenance)), "</section>", "</main>"]
     return pages.page("vbench leaderboard", "\n".join(body),
