@@ -8,6 +8,7 @@ import pytest
 
 from vbench.api import ComponentError, TextureSet
 from vbench.observation import Eyes, ScheduledPerturbation
+from vbench.schedules import InsultSchedule
 from vbench.schema import TrainConfig
 from vbench.stepper import Moved, ProtocolStepper
 from vbench.stimuli import StimulusStream, make_schedule
@@ -32,7 +33,7 @@ def test_a_drawn_stream_draws_schedule_after_schedule(natural: TextureSet) -> No
 def stepper(natural: TextureSet, training: bool = True) -> ProtocolStepper:
     backend = PlanarBackend()
     pan = CameraRotation(backend.camera, pan_deg=3.0)
-    eyes = Eyes(backend, [ScheduledPerturbation("pan", pan, onset=15, offset=32)], (16, 16))
+    eyes = Eyes(backend, [ScheduledPerturbation("pan", pan, InsultSchedule(onset=15, offset=32))], (16, 16))
     schedule = make_schedule(CONFIG, len(natural), np.random.default_rng(2))
     return ProtocolStepper(backend, eyes, StimulusStream(schedule, natural),
                            training=training)
