@@ -33,7 +33,8 @@ def test_a_drawn_stream_draws_schedule_after_schedule(natural: TextureSet) -> No
 def stepper(natural: TextureSet, training: bool = True) -> ProtocolStepper:
     backend = PlanarBackend()
     pan = CameraRotation(backend.camera, pan_deg=3.0)
-    eyes = Eyes(backend, [ScheduledPerturbation("pan", pan, InsultSchedule(onset=15, offset=32))], (16, 16))
+    scheduled = ScheduledPerturbation("pan", pan, InsultSchedule(onset=15, offset=32))
+    eyes = Eyes(backend, [scheduled], (16, 16))
     schedule = make_schedule(CONFIG, len(natural), np.random.default_rng(2))
     return ProtocolStepper(backend, eyes, StimulusStream(schedule, natural),
                            training=training)
