@@ -30,6 +30,7 @@ nav:
   - Model: model.md
   - Leaderboard and submissions: leaderboard.md
   - Writing a plugin: plugins.md
+  - How the code is laid out: architecture.md
   - Backends: backends.md
   - Ray: ray.md
   - Gymnasium and RL: gym.md

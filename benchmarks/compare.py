@@ -54,9 +54,9 @@ import vbench
 import numpy as np
 from threadpoolctl import threadpool_limits
 from vbench.api import ControllerContext, PerturbationContext
-from vbench.plugins import default_registry
+from vbench._host.plugins import default_registry
 from vbench.testing import Viewer
-from vbench.textures import load_texture_set
+from vbench._host.textures import load_texture_set
 from vbench_planar import PlanarBackend
 
 name, insult, warmup, steps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 from support import REPO, SCENARIOS, aec_start_state
 
+from vbench._host.plugins import Registry, default_registry
 from vbench.api import TextureSet
-from vbench.plugins import Registry, default_registry
 
 __all__ = ["REPO", "SCENARIOS"]
 
@@ -36,14 +36,14 @@ def registry() -> Registry:
 
 @pytest.fixture(scope="session")
 def natural(registry: Registry) -> TextureSet:
-    from vbench.textures import load_texture_set
+    from vbench._host.textures import load_texture_set
 
     return load_texture_set(registry, "natural")
 
 
 @pytest.fixture(scope="session")
 def holdout(registry: Registry) -> TextureSet:
-    from vbench.textures import load_texture_set
+    from vbench._host.textures import load_texture_set
 
     return load_texture_set(registry, "natural-holdout")
 

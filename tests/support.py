@@ -206,7 +206,7 @@ def aec_start_state(tmp_path: Path) -> tuple[Path, str]:
 
 def runs_by_status(db: Path, scenario: str) -> dict[str, list[Any]]:
     """The runs of ``scenario`` in ``db`` by status (``finished`` and ``failed`` always)."""
-    from vbench.results import ResultStore
+    from vbench._engine.results import ResultStore
 
     with ResultStore(db) as store:
         out: dict[str, list[Any]] = {"finished": [], "failed": []}
@@ -232,7 +232,7 @@ def robot_matches_planar(db: Path, scenario: str, via: str, label: str, iteratio
                          tolerance_deg: float) -> None:
     """A robot scenario's AEC and correlation jobs through condition ``via`` (``label``:
     the middleware's name) have test medians within ``tolerance_deg`` of ``direct``'s."""
-    from vbench.results import ResultStore
+    from vbench._engine.results import ResultStore
 
     with ResultStore(db) as store:
         runs = {(run.condition, run.controller): run for run in store.runs(scenario=scenario)}

@@ -1,6 +1,6 @@
 """``python -m vbench``: the command line."""
 
-from vbench.cli import entry
+from vbench._cli.cli import entry
 
 if __name__ == "__main__":
     entry()

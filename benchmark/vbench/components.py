@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from vbench._host.plugins import default_registry
+from vbench._host.textures import load_texture_set, texture_resolver
 from vbench.api import Backend, BackendContext, TextureSet
 from vbench.errors import ComponentError
-from vbench.plugins import default_registry
-from vbench.textures import load_texture_set, texture_resolver
 
 __all__ = ["build_backend", "texture_set"]
 

@@ -15,7 +15,7 @@ validation of the ``params`` table a scenario gives the component) and ``context
 kind's context (:class:`vbench.api.BackendContext`, ...). Hooks are not renamed; new
 ones are added.
 
-The host (:mod:`vbench.plugins`) calls each registration hook through pluggy, one plugin
+The host (:mod:`vbench._host.plugins`) calls each registration hook through pluggy, one plugin
 at a time (a hook caller per plugin, ``PluginManager.subset_hook_caller``) rather than
 all plugins in one call: that way every component is attributed to the plugin that
 registered it, and a plugin whose hook raises is reported by name while the others

@@ -13,8 +13,8 @@ import pytest
 from support import protocol_step, require
 from threadpoolctl import threadpool_limits
 
+from vbench._host.plugins import Registry
 from vbench.api import Backend, BackendContext, ControllerContext
-from vbench.plugins import Registry
 from vbench_aec import AEC, AECParams
 from vbench_planar import PlanarBackend
 

@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 from support import require
 
+from vbench._host.plugins import Registry
 from vbench.api import Backend, BackendContext, Box, TextureSet
-from vbench.plugins import Registry
 from vbench.testing import Viewer
 from vbench_perturbations import CameraRotation
 

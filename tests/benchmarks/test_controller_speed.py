@@ -19,8 +19,8 @@ import pytest
 from support import SCENARIOS, protocol_step
 from threadpoolctl import threadpool_limits
 
+from vbench._host.plugins import Registry
 from vbench.api import ControllerContext, TextureSet
-from vbench.plugins import Registry
 from vbench_planar import PlanarBackend
 
 CONTROLLERS = ("aec", "correlation", "phase", "zdf", "random")

@@ -30,8 +30,8 @@ from ros2_rig import HeadSim, processes, start_head
 from test_aec_speed import training_loop
 from threadpoolctl import threadpool_limits
 
+from vbench._host.plugins import Registry
 from vbench.api import Backend, Texture
-from vbench.plugins import Registry
 from vbench_ros2.backend import Ros2Backend
 from vbench_ros2.cameras import pair_after
 from vbench_ros2.params import Ros2Params

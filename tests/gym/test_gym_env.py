@@ -19,15 +19,15 @@ from gymnasium.error import ResetNeeded
 from gymnasium.utils.env_checker import check_env
 
 import vbench.gym
+from vbench._engine.execution import build_components, job_seeds
+from vbench._engine.jobs import SeedChoice
+from vbench._engine.protocol import make_schedule, run_phase
+from vbench._host.plugins import Registry
+from vbench._host.textures import load_texture_set
 from vbench.api import PAPER_ACTIONS_DEG, Controller, StereoFrame
 from vbench.errors import ScenarioError
-from vbench.execution import build_components, job_seeds
 from vbench.gym import ENV_IDS, VergenceEnv
 from vbench.gym.condition import resolve_condition
-from vbench.jobs import SeedChoice
-from vbench.plugins import Registry
-from vbench.protocol import make_schedule, run_phase
-from vbench.textures import load_texture_set
 
 SHORT: dict[str, Any] = {"protocol": {"train": {"iterations": 200}, "test": {"iterations": 100}}}
 

@@ -14,10 +14,10 @@ pytest.importorskip("gymnasium", reason="needs the extra [gym]: pip install -e '
 import gymnasium as gym
 
 import vbench.gym  # noqa: F401 - registers the envs
+from vbench._engine.execution import run_job
+from vbench._engine.scenario import load_scenario
+from vbench._host.plugins import Registry
 from vbench.errors import ComponentError
-from vbench.execution import run_job
-from vbench.plugins import Registry
-from vbench.scenario import load_scenario
 from vbench.testing import check_controller
 
 REPO = Path(__file__).resolve().parents[2]

@@ -10,9 +10,9 @@ from types import ModuleType
 import pytest
 from support import require
 
-from vbench.execution import run_job
-from vbench.plugins import Registry
-from vbench.scenario import load_scenario
+from vbench._engine.execution import run_job
+from vbench._engine.scenario import load_scenario
+from vbench._host.plugins import Registry
 
 require("gymnasium", "gym")
 require("stable_baselines3", "rl")  # looked up, not imported: torch loads in the test

@@ -18,9 +18,9 @@ import gymnasium as gym
 from support import require
 
 import vbench.gym  # noqa: F401 - registers the envs
+from vbench._host.plugins import Registry
 from vbench.api import ControllerContext, StereoFrame
 from vbench.errors import ComponentError
-from vbench.plugins import Registry
 
 require("torch", "rl")  # looked up, not imported: torch loads in the tests
 

@@ -17,8 +17,8 @@ import pytest
 from icub_rig import Sim, YarpNetwork, vbench
 from support import SCENARIOS, random_texture, write_scenario
 
+from vbench._engine.results import ResultStore
 from vbench.api import ComponentError, Texture
-from vbench.results import ResultStore
 from vbench_icub.backend import IcubBackend
 from vbench_icub.params import IcubParams
 

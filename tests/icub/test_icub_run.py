@@ -10,7 +10,7 @@ from pathlib import Path
 from icub_rig import Sim, YarpNetwork
 from support import write_scenario
 
-from vbench.results import ResultStore
+from vbench._engine.results import ResultStore
 
 ITERATIONS = 40
 

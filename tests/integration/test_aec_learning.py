@@ -10,9 +10,9 @@ import pytest
 from PIL import Image
 from support import write_scenario
 
-from vbench.cli import main
-from vbench.metrics import stimulus_errors
-from vbench.results import ResultStore
+from vbench._cli.cli import main
+from vbench._engine.metrics import stimulus_errors
+from vbench._engine.results import ResultStore
 
 SHORT = """
 [scenario]

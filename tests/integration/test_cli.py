@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from support import SCENARIOS, write_scenario
 
-from vbench.cli import main
+from vbench._cli.cli import main
 
 
 def test_run_smoke_then_results_in_every_format(tmp_path: Path,

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 from support import write_scenario
 
-from vbench.cli import main
-from vbench.results import ResultStore
+from vbench._cli.cli import main
+from vbench._engine.results import ResultStore
 
 SCENARIO = """
 [scenario]
@@ -70,8 +70,8 @@ def test_concurrent_runs_split_the_jobs(processes: int, tmp_path: Path) -> None:
 
 
 def first_key(path: Path, db: Path) -> str:
-    from vbench.plugins import default_registry
-    from vbench.scenario import load_scenario
+    from vbench._engine.scenario import load_scenario
+    from vbench._host.plugins import default_registry
 
     return load_scenario(path, default_registry()).jobs()[0].key
 

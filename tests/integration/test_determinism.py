@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from support import write_scenario
 
-from vbench.cli import main
-from vbench.results import ResultStore
+from vbench._cli.cli import main
+from vbench._engine.results import ResultStore
 
 SCENARIO = """
 [scenario]

@@ -106,7 +106,7 @@ def test_a_job_beside_one_that_kills_its_worker_is_not_blamed(plugin_env: dict[s
     result = vbench(plugin_env, "run", str(path), "--db", str(db), "--jobs", "2",
                     "--no-progress")
     assert result.returncode == 1 and "Traceback" not in result.stderr, result.stderr
-    from vbench.results import ResultStore
+    from vbench._engine.results import ResultStore
 
     with ResultStore(db) as store:
         assert {(r.controller, r.status) for r in store.runs()} == {

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from support import write_scenario
 
-from vbench.results import ResultStore
+from vbench._engine.results import ResultStore
 
 SWEEP = """
 [scenario]

@@ -22,7 +22,7 @@ REPORT = """
 import json, re, sys
 import vbench
 import numba
-from vbench.cli import main
+from vbench._cli.cli import main
 folder, scenarios = sys.argv[1], sys.argv[2:]
 for index, scenario in enumerate(scenarios):
     assert main(["run", scenario, "--db", f"{folder}/k{index}.db", "--no-progress",

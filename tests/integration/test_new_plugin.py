@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from vbench.cli import main
+from vbench._cli.cli import main
 
 #: For each kind, a line of the generated component and how to break it.
 BREAKS = {

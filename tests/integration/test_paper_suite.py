@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from support import REPO, SCENARIOS
 
-from vbench.suite import scenario_files
+from vbench._engine.suite import scenario_files
 
 SHORT = ("--set", "scenario.seeds=1", "--set", "protocol.train.iterations=500",
          "--set", "protocol.test.iterations=100")

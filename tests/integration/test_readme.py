@@ -6,8 +6,8 @@ import re
 
 from support import REPO, write_scenario
 
-from vbench.plugins import Registry
-from vbench.scenario import load_scenario
+from vbench._engine.scenario import load_scenario
+from vbench._host.plugins import Registry
 
 README = (REPO / "README.md").read_text(encoding="utf-8")
 

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from support import SCENARIOS, write_scenario
 
-from vbench import figures
-from vbench.cli import main
-from vbench.metrics import stimulus_errors
-from vbench.results import ResultStore
+from vbench._cli.cli import main
+from vbench._engine.metrics import stimulus_errors
+from vbench._engine.results import ResultStore
+from vbench._reporting import figures
 
 #: A tilt of 6 deg from iteration 1,000; "on-off" removes it at 2,000, "on" keeps it.
 RECOVERY = """

@@ -13,10 +13,10 @@ from pathlib import Path
 import pytest
 from support import catch_sigint, controller_plugin, write_scenario
 
-import vbench.plugins as plugins
+import vbench._host.plugins as plugins
+from vbench._cli.cli import main
+from vbench._engine.results import ResultStore
 from vbench.api import Controller, ControllerContext, NoParams, StereoFrame
-from vbench.cli import main
-from vbench.results import ResultStore
 
 SLOW = """
 [scenario]
@@ -66,7 +66,7 @@ def test_an_interrupted_run_keeps_finished_jobs_and_resumes(tmp_path: Path, jobs
                                                             how: str) -> None:
     path = write_scenario(tmp_path, SLOW.format(iterations=1_000_000))  # ~3 s a job
     db = tmp_path / "r.db"
-    command = [sys.executable, "-c", "from vbench.cli import entry; entry()", "run", str(path),
+    command = [sys.executable, "-c", "from vbench._cli.cli import entry; entry()", "run", str(path),
                "--db", str(db), "--jobs", jobs, "--no-progress"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True, start_new_session=True, preexec_fn=catch_sigint)
@@ -167,8 +167,8 @@ def test_the_api_runs_in_process_plugins_and_a_nan_action_fails_its_job(
         tmp_path: Path) -> None:
     from rich.console import Console
 
-    from vbench.runner import run_scenario
-    from vbench.scenario import load_scenario
+    from vbench._engine.runner import run_scenario
+    from vbench._engine.scenario import load_scenario
 
     registry = plugins.load_registry([controller_plugin("wild", wild=Wild)])
     path = write_scenario(tmp_path, SLOW.format(iterations=200).replace("random", "wild")

@@ -15,8 +15,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from vbench.cli import main
-from vbench.results import ResultStore
+from vbench._cli.cli import main
+from vbench._engine.results import ResultStore
 
 DATA = Path(__file__).resolve().parent.parent / "data" / "stepper"
 SCENARIO, EXPECTED = DATA / "scenario.toml", DATA / "expected.json"

@@ -11,14 +11,14 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from vbench.cli import main
-from vbench.job_record import KEY_VERSION, decode_job
-from vbench.plugins import Registry
-from vbench.results import ResultStore
-from vbench.runner import run_scenario
-from vbench.scenario import load_scenario
-from vbench.submission import read_submission
-from vbench.verify import verify
+from vbench._cli.cli import main
+from vbench._engine.job_record import KEY_VERSION, decode_job
+from vbench._engine.results import ResultStore
+from vbench._engine.runner import run_scenario
+from vbench._engine.scenario import load_scenario
+from vbench._host.plugins import Registry
+from vbench._shipping.submission import read_submission
+from vbench._shipping.verify import verify
 
 FIXTURE = Path(__file__).parents[1] / "data" / "keys_v1"
 SCENARIO = FIXTURE / "scenario.toml"

@@ -3,14 +3,15 @@ what is not a record (or needs a plugin not here) exits 2, and the site marks bo
 
 from __future__ import annotations
 
+import importlib.resources
 import json
 from pathlib import Path
 
 import pytest
 from support import require
 
-from vbench.cli import main
-from vbench.submission import SubmissionRecord, json_schema, read_submission
+from vbench._cli.cli import main
+from vbench._shipping.submission import SubmissionRecord, json_schema, read_submission
 
 SHORT = ["--set", "scenario.seeds=2", "--set", "protocol.train.iterations=300",
          "--set", "protocol.test.iterations=200", "--no-progress"]
@@ -46,7 +47,7 @@ def test_the_record_holds_what_a_check_needs(submitted: Path) -> None:
     assert all("controller_state" in {item.name for item in run.artifacts}
                for run in record.runs)
     assert json_schema()["title"].startswith("vbench submission record")
-    shipped = Path(__import__("vbench").__file__).parent / "submission.schema.json"
+    shipped = importlib.resources.files("vbench._shipping") / "submission.schema.json"
     assert json.loads(shipped.read_text()) == json.loads(json.dumps(json_schema()))
 
 

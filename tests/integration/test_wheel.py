@@ -46,8 +46,9 @@ def fresh(wheel: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_the_wheel_carries_every_shipped_scenario(wheel: Path) -> None:
     names = set(zipfile.ZipFile(wheel).namelist())
-    assert {f"vbench/scenarios/{p.name}" for p in SCENARIOS.glob("*.toml")} <= names
-    assert {"vbench/cost_reference.json", "vbench/submission.schema.json"} <= names
+    assert {f"vbench/_shipping/scenarios/{p.name}" for p in SCENARIOS.glob("*.toml")} <= names
+    assert {"vbench/_shipping/cost_reference.json",
+            "vbench/_shipping/submission.schema.json"} <= names
 
 
 def test_an_installed_wheel_lists_and_runs_by_name_from_an_empty_folder(

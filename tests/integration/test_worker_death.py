@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from support import ScriptedJob, run_scripted_job
 
+from vbench._engine.executors import ProcessPoolExecutor
 from vbench.api import ExecutorContext, JobOutcome
-from vbench.executors import ProcessPoolExecutor
 
 DEATHS = ("start", "after-progress", "kill")
 

@@ -29,8 +29,8 @@ from ray_cluster import Cluster, cluster
 from support import write_scenario
 from test_ray_local import snapshot
 
-from vbench.cli import main
-from vbench.results import ResultStore
+from vbench._cli.cli import main
+from vbench._engine.results import ResultStore
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "data" / "vbench-example-plugin"
 

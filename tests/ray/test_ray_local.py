@@ -16,12 +16,12 @@ pytest.importorskip("ray", reason="needs the extra [ray]: pip install -e '.[ray]
 
 from support import write_scenario
 
+from vbench._cli.cli import main
+from vbench._engine.execution import execute
+from vbench._engine.results import ResultStore
+from vbench._engine.scenario import load_scenario
+from vbench._host.plugins import default_registry
 from vbench.api import ComponentError, ExecutorContext, JobOutcome
-from vbench.cli import main
-from vbench.execution import execute
-from vbench.plugins import default_registry
-from vbench.results import ResultStore
-from vbench.scenario import load_scenario
 from vbench.testing import check_executor
 from vbench_ray import RayExecutor, RayParams
 

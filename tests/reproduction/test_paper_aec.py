@@ -25,9 +25,9 @@ from pathlib import Path
 import pytest
 from support import REPO, SCENARIOS
 
-from vbench.cli import main
+from vbench._cli.cli import main
+from vbench._engine.results import ResultStore
 from vbench.numerics import cpu_label, numerics_label
-from vbench.results import ResultStore
 
 pytestmark = pytest.mark.reproduction
 

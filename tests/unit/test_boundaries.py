@@ -49,3 +49,19 @@ def test_plugins_import_only_the_public_api_of_the_core() -> None:
                 elif root.startswith("vbench_"):
                     assert root in (plugin.name, *SHARED) or module in BUILDS_ON.get(
                         plugin.name, ()), f"{path.relative_to(REPO)} imports {module}"
+
+
+#: Public modules a plugin has no need of, beside PUBLIC: the error types (which vbench.api
+#: re-exports), the pinned numerics, the hook specifications, the Gymnasium environment.
+PUBLIC_FOR_USERS = {"vbench.errors", "vbench.numerics", "vbench.hookspecs", "vbench.gym"}
+
+
+def test_what_is_not_public_is_marked_internal() -> None:
+    """Every top-level module or package of the core is public or starts with ``_``."""
+    top = {f"vbench.{path.stem if path.suffix else path.name}" for path in CORE.iterdir()
+           if (path.suffix == ".py" or (path / "__init__.py").exists())
+           and path.name not in {"__init__.py", "__main__.py"}}
+    unmarked = {name for name in top if not name.split(".")[1].startswith("_")}
+    assert unmarked == (PUBLIC | PUBLIC_FOR_USERS) - {"vbench"}
+    assert {name for name in top if name.split(".")[1].startswith("_")} == {
+        "vbench._host", "vbench._engine", "vbench._reporting", "vbench._shipping", "vbench._cli"}

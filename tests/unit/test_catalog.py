@@ -10,12 +10,12 @@ from pathlib import Path
 import pytest
 from support import SCENARIOS
 
-from vbench import catalog
-from vbench.cli import main
+from vbench._cli.cli import main
+from vbench._engine.scenario import load_scenario
+from vbench._engine.suite import scenario_files
+from vbench._host.plugins import Registry
+from vbench._shipping import catalog
 from vbench.errors import ScenarioError
-from vbench.plugins import Registry
-from vbench.scenario import load_scenario
-from vbench.suite import scenario_files
 
 
 def test_every_scenario_of_the_repository_ships() -> None:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vbench.plugins import ComponentSpec, default_registry
+from vbench._host.plugins import ComponentSpec, default_registry
 from vbench.testing import check_component
 
 #: Built-in components that need a running robot: tests/icub checks them against the

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from vbench.dotted import deep_merge, flatten, parse_assignment, parse_value, set_dotted
+from vbench._engine.dotted import deep_merge, flatten, parse_assignment, parse_value, set_dotted
 from vbench.errors import ScenarioError
 
 

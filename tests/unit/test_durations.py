@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from vbench.durations import Cost, costs, wall_clock_bound_s
-from vbench.results import RunRow
+from vbench._engine.durations import Cost, costs, wall_clock_bound_s
+from vbench._engine.results import RunRow
 
 
 def run(scenario: str, controller: str, duration_s: float | None,

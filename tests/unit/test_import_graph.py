@@ -123,7 +123,7 @@ def test_the_contract_imports_only_itself_and_low_level_leaves() -> None:
     assert {"vbench.api", "vbench.api.components", "vbench.scene"} <= set(contract)
     assert contract_violations(graph) == {}
     for module in ("vbench.api", "vbench.scene"):
-        assert not {"vbench.plugins", "vbench.textures"} & graph[module]
+        assert not {"vbench._host.plugins", "vbench._host.textures"} & graph[module]
 
 
 def test_the_leaves_import_no_core_module() -> None:
@@ -134,13 +134,15 @@ def test_the_leaves_import_no_core_module() -> None:
 def test_function_level_and_relative_imports_count(tmp_path: Path) -> None:
     package = tmp_path / "vbench"
     (package / "api").mkdir(parents=True)
+    (package / "_host").mkdir()
     (package / "__init__.py").write_text("")
-    (package / "plugins.py").write_text("from vbench.api import Params\n")
+    (package / "_host" / "__init__.py").write_text("")
+    (package / "_host" / "plugins.py").write_text("from vbench.api import Params\n")
     (package / "api" / "__init__.py").write_text("from .frames import Texture\n")
     (package / "api" / "frames.py").write_text(
-        "def load():\n    from vbench.plugins import default_registry\n")
+        "def load():\n    from vbench._host.plugins import default_registry\n")
     graph = import_graph(tmp_path)
     assert graph["vbench.api"] == {"vbench.api.frames"}
-    assert graph["vbench.api.frames"] == {"vbench.plugins"}
-    assert cycles(graph) == [["vbench.api", "vbench.api.frames", "vbench.plugins"]]
-    assert contract_violations(graph) == {"vbench.api.frames": {"vbench.plugins"}}
+    assert graph["vbench.api.frames"] == {"vbench._host.plugins"}
+    assert cycles(graph) == [["vbench._host.plugins", "vbench.api", "vbench.api.frames"]]
+    assert contract_violations(graph) == {"vbench.api.frames": {"vbench._host.plugins"}}

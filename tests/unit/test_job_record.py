@@ -9,11 +9,11 @@ from pathlib import Path
 
 import pytest
 
-from vbench.job_record import KEY_VERSION, decode_job, version1_form, versioned_form
-from vbench.jobs import JobOrigin, JobResult
-from vbench.plugins import Registry
-from vbench.results import ResultStore
-from vbench.scenario import load_scenario
+from vbench._engine.job_record import KEY_VERSION, decode_job, version1_form, versioned_form
+from vbench._engine.jobs import JobOrigin, JobResult
+from vbench._engine.results import ResultStore
+from vbench._engine.scenario import load_scenario
+from vbench._host.plugins import Registry
 
 #: Version-2 keys of shipped scenarios (hash of the jobs' keys, in order): a change that
 #: moves them makes every new store's runs run again.

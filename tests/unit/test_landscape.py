@@ -7,10 +7,15 @@ import math
 import numpy as np
 import pytest
 
+from vbench._engine.observation import Eyes, ScheduledPerturbation
+from vbench._engine.schedules import InsultSchedule
+from vbench._reporting.landscape import (
+    Landscape,
+    offsets_from_text,
+    probe_landscape,
+    settling_offset,
+)
 from vbench.api import ControllerContext, TextureSet
-from vbench.landscape import Landscape, offsets_from_text, probe_landscape, settling_offset
-from vbench.observation import Eyes, ScheduledPerturbation
-from vbench.schedules import InsultSchedule
 from vbench_classic import Correlation, CorrelationParams
 from vbench_perturbations import CameraRotation
 from vbench_planar import PlanarBackend

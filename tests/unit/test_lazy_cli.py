@@ -7,15 +7,15 @@ import sys
 
 import click
 
-from vbench.cli import COMMANDS, build_cli
+from vbench._cli.cli import COMMANDS, build_cli
 
 HELP_IMPORTS = """
 import sys
-from vbench.cli import main
+from vbench._cli.cli import main
 assert main(["--help"]) == 0
 heavy = sorted(name for name in sys.modules if name.split(".")[0] in
                {"numba", "matplotlib", "scipy", "mujoco", "pybullet", "ray", "torch"}
-               or name.startswith("vbench.commands.") and name != "vbench.commands.lazy")
+               or name.startswith("vbench._cli.commands.") and name != "vbench._cli.commands.lazy")
 print("HEAVY", heavy)
 """
 

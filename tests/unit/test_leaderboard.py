@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from vbench.leaderboard import (
+from vbench._reporting.leaderboard import (
     COLUMNS,
     Estimate,
     Row,

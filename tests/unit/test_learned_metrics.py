@@ -6,8 +6,8 @@ from collections.abc import Mapping
 
 import pytest
 
+from vbench._engine.execution import learned_metrics
 from vbench.api import ComponentError, Controller, StereoFrame
-from vbench.execution import learned_metrics
 
 
 class Summarising(Controller):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vbench.metrics import (
+from vbench._engine.metrics import (
     ame_curve,
     block_means,
     box_stats,

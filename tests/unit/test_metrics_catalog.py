@@ -1,4 +1,4 @@
-"""Metric names are spelled once, in vbench.metrics_catalog; the rest of the core names
+"""Metric names are spelled once, in vbench._engine.metrics_catalog; the rest of the core names
 them through it."""
 
 from __future__ import annotations
@@ -6,7 +6,7 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-from vbench import metrics_catalog as catalog
+from vbench._engine import metrics_catalog as catalog
 
 CORE = Path(__file__).parents[2] / "benchmark" / "vbench"
 NAMES = {metric.name for metric in catalog.EVERY_METRIC} | {

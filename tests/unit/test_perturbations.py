@@ -10,10 +10,10 @@ from pydantic import ValidationError
 from scipy import ndimage
 from support import measure_shift
 
+from vbench._engine.observation import Eyes, ScheduledPerturbation
+from vbench._engine.schedules import InsultSchedule
 from vbench.api import Box, CameraModel
 from vbench.geometry import apply_homography
-from vbench.observation import Eyes, ScheduledPerturbation
-from vbench.schedules import InsultSchedule
 from vbench_perturbations import AngleParams, BlurParams, CameraRotation, GaussianBlur
 from vbench_perturbations.blur import gaussian_kernel
 from vbench_perturbations.warp import warp_cubic

@@ -7,13 +7,13 @@ from importlib import metadata
 
 import pytest
 
+import vbench._host.plugins as plugins
 import vbench.api as api
-import vbench.plugins as plugins
 from vbench import hookimpl
+from vbench._cli.cli import main
+from vbench._host.plugins import load_registry
 from vbench.api import ControllerRegistrar, NoParams
-from vbench.cli import main
 from vbench.errors import ComponentError
-from vbench.plugins import load_registry
 
 BUILT_INS = {"planar", "textures", "perturbations", "classic"}
 

@@ -6,7 +6,7 @@ import io
 
 from rich.console import Console
 
-from vbench.progress import STATUS_EVERY_S, BarView, LineView, ProgressView, progress_view
+from vbench._engine.progress import STATUS_EVERY_S, BarView, LineView, ProgressView, progress_view
 
 
 def test_lines_per_phase_and_a_status_every_30_seconds() -> None:

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vbench._engine.observation import Eyes, ScheduledPerturbation
+from vbench._engine.protocol import make_schedule, run_phase
+from vbench._engine.schedules import InsultSchedule
+from vbench._engine.schema import EvalConfig, TrainConfig
 from vbench.api import Controller, StereoFrame
-from vbench.observation import Eyes, ScheduledPerturbation
-from vbench.protocol import make_schedule, run_phase
-from vbench.schedules import InsultSchedule
-from vbench.schema import EvalConfig, TrainConfig
 from vbench_perturbations import CameraRotation
 from vbench_planar import PlanarBackend
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from support import REPO
 
-from vbench.publication import published_sections, write_publication
+from vbench._reporting.publication import published_sections, write_publication
 
 
 def test_the_published_leaderboard_round_trips_byte_for_byte(tmp_path: Path) -> None:

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from vbench.recovery import Events, recovery_metrics, schedule_events, window_means
-from vbench.schedules import InsultSchedule as Schedule
-from vbench.schema import RampConfig
+from vbench._engine.recovery import Events, recovery_metrics, schedule_events, window_means
+from vbench._engine.schedules import InsultSchedule as Schedule
+from vbench._engine.schema import RampConfig
 
 PERIOD, WINDOW = 10, 500  # 50 stimuli
 

@@ -8,17 +8,17 @@ import numpy as np
 import pytest
 from support import write_scenario
 
+from vbench._engine.jobs import JobOrigin, JobResult
+from vbench._engine.observation import Eyes, ScheduledPerturbation
+from vbench._engine.protocol import make_schedule, run_phase
+from vbench._engine.restore import stored_job
+from vbench._engine.results import ResultStore
+from vbench._engine.scenario import load_scenario
+from vbench._engine.schedules import InsultSchedule, change_points
+from vbench._engine.schema import EvalConfig, RampConfig, TrainConfig
+from vbench._host.plugins import Registry
 from vbench.api import Controller, Perturbation, StereoFrame
 from vbench.errors import ScenarioError
-from vbench.jobs import JobOrigin, JobResult
-from vbench.observation import Eyes, ScheduledPerturbation
-from vbench.plugins import Registry
-from vbench.protocol import make_schedule, run_phase
-from vbench.restore import stored_job
-from vbench.results import ResultStore
-from vbench.scenario import load_scenario
-from vbench.schedules import InsultSchedule, change_points
-from vbench.schema import EvalConfig, RampConfig, TrainConfig
 from vbench_perturbations import CameraRotation
 from vbench_planar import PlanarBackend
 
@@ -102,8 +102,8 @@ def test_a_schedule_needs_training(tmp_path: Path, registry: Registry) -> None:
 
 
 def test_a_ramp_of_an_integer_parameter_is_rounded() -> None:
+    from vbench._engine.schedules import ramped
     from vbench.api import Params
-    from vbench.schedules import ramped
 
     class Counted(Params):
         count: int = 1

@@ -9,11 +9,11 @@ from typing import Any
 import numpy as np
 import pytest
 
+from vbench._engine.jobs import JobOrigin, JobResult, JobSpec
+from vbench._engine.results import SCHEMA_VERSION, ResultStore
+from vbench._engine.scenario import build_scenario
+from vbench._host.plugins import default_registry
 from vbench.errors import VbenchError
-from vbench.jobs import JobOrigin, JobResult, JobSpec
-from vbench.plugins import default_registry
-from vbench.results import SCHEMA_VERSION, ResultStore
-from vbench.scenario import build_scenario
 
 SOURCE = JobOrigin("s.toml", None)
 

@@ -13,9 +13,9 @@ import pytest
 from PIL import Image
 from support import texture_set_plugin, write_scenario
 
+from vbench._engine.scenario import load_scenario
+from vbench._host.plugins import Registry, load_registry
 from vbench.errors import ScenarioError
-from vbench.plugins import Registry, load_registry
-from vbench.scenario import load_scenario
 
 BASE = """
 [scenario]
@@ -316,7 +316,7 @@ def control_states(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 def test_the_shipped_scenarios_validate(registry: Registry, control_states: Path) -> None:
     from support import SCENARIOS
 
-    from vbench.suite import scenario_files
+    from vbench._engine.suite import scenario_files
 
     files = scenario_files(sorted(SCENARIOS.glob("*.toml")))  # suites expanded
     assert len(files) >= 17
@@ -465,7 +465,7 @@ def test_swept_strings_get_readable_ids_and_hashes_only_when_they_must(
     assert ids == ["test=folder-images-x", "test=folder-images-y"]
     assert ids == [c.id for c in load(tmp_path, registry, text).conditions]  # stable
     # two values that read alike, and one too long to read: hashes, still stable
-    from vbench.scenario import _format_value, _sweep_grid
+    from vbench._engine.scenario import _format_value, _sweep_grid
 
     (axis,) = zip(*_sweep_grid({"a": ["p/q", "p:q", "z/" * 30]}, "s"), strict=True)
     for version in (1, 2):  # version 1: SHA-1, as stored; version 2: SHA-256
@@ -496,7 +496,7 @@ def test_no_shipped_scenario_tests_on_part_of_its_set(registry: Registry,
                                                       control_states: Path) -> None:
     from support import SCENARIOS
 
-    from vbench.suite import scenario_files
+    from vbench._engine.suite import scenario_files
 
     for path in scenario_files(sorted(SCENARIOS.glob("*.toml"))):
         assert load_scenario(path, registry).warnings == (), path

@@ -9,14 +9,14 @@ from typing import Any
 import numpy as np
 import pytest
 
-from vbench.job_record import StoredPerturbation
-from vbench.metrics import Estimate, bootstrap_mean
-from vbench.schedules import InsultSchedule
-from vbench.site.aggregates import performance_profile, probability_of_improvement
-from vbench.site.overview import RankedCondition, by_condition, entries, grid
-from vbench.site.pages import interval_bar
-from vbench.site.paper import paper_values
-from vbench.site.records import (
+from vbench._engine.job_record import StoredPerturbation
+from vbench._engine.metrics import Estimate, bootstrap_mean
+from vbench._engine.schedules import InsultSchedule
+from vbench._reporting.site.aggregates import performance_profile, probability_of_improvement
+from vbench._reporting.site.overview import RankedCondition, by_condition, entries, grid
+from vbench._reporting.site.pages import interval_bar
+from vbench._reporting.site.paper import paper_values
+from vbench._reporting.site.records import (
     RowRecord,
     RunScores,
     ScenarioRecord,
@@ -122,7 +122,7 @@ def test_an_interval_bar_says_what_it_draws() -> None:
 
 
 def test_a_page_shows_its_own_figures_only(tmp_path: Path) -> None:
-    from vbench.site.build import _figures
+    from vbench._reporting.site.build import _figures
 
     for name in ("control.csv", "control_starts_0_10.csv", "control_ame.png",
                  "control_starts_0_10_ame.png", "control_bases_seed1.png",

@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vbench._engine.observation import Eyes, ScheduledPerturbation
+from vbench._engine.schedules import InsultSchedule
+from vbench._engine.schema import TrainConfig
+from vbench._engine.stepper import Moved, ProtocolStepper
+from vbench._engine.stimuli import StimulusStream, make_schedule
 from vbench.api import ComponentError, TextureSet
-from vbench.observation import Eyes, ScheduledPerturbation
-from vbench.schedules import InsultSchedule
-from vbench.schema import TrainConfig
-from vbench.stepper import Moved, ProtocolStepper
-from vbench.stimuli import StimulusStream, make_schedule
 from vbench_perturbations import CameraRotation
 from vbench_planar import PlanarBackend
 

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 from support import SCENARIOS, write_scenario
 
+from vbench._engine.suite import plan, scenario_files
+from vbench._host.plugins import Registry
 from vbench.errors import ScenarioError
-from vbench.plugins import Registry
-from vbench.suite import plan, scenario_files
 
 FIRST = """
 [scenario]

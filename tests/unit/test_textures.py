@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from vbench._host.plugins import Registry
+from vbench._host.textures import load_texture_set
 from vbench.api import ComponentError, TextureSet
-from vbench.plugins import Registry
-from vbench.textures import load_texture_set
 from vbench_textures.sets import HARD_CAMPUS_IMAGES
 
 

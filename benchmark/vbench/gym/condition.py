@@ -2,7 +2,7 @@
 
 Either a scenario file and one of its conditions, or the sections inline (``backend``,
 ``textures``, ``protocol``, ``perturbations`` as a scenario file spells them). Both go
-through :func:`vbench.scenario.build_scenario`, with the random policy standing in for
+through :func:`vbench._engine.scenario.build_scenario`, with the random policy standing in for
 the controller the environment replaces.
 """
 
@@ -12,11 +12,11 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from vbench._engine.jobs import JobSpec
+from vbench._engine.scenario import build_scenario, load_scenario
+from vbench._host.plugins import Registry
+from vbench._host.validation import did_you_mean
 from vbench.errors import ScenarioError
-from vbench.jobs import JobSpec
-from vbench.plugins import Registry
-from vbench.scenario import build_scenario, load_scenario
-from vbench.validation import did_you_mean
 
 #: The controller that stands in for the agent when the scenario is validated.
 PLACEHOLDER = {"name": "random"}

@@ -1,7 +1,7 @@
 """VergenceEnv: vbench's vergence task as a Gymnasium environment.
 
-A thin adapter: it drives the :class:`~vbench.stepper.ProtocolStepper` that
-:func:`vbench.protocol.run_phase` drives (on a new stimulus: set texture and depth, reset
+A thin adapter: it drives the :class:`~vbench._engine.stepper.ProtocolStepper` that
+:func:`vbench._engine.protocol.run_phase` drives (on a new stimulus: set texture and depth, reset
 the vergence; the insults' schedules; observe; act; move the eyes, clipped) with the
 agent's actions, and maps its state to observations, rewards and infos. So
 ``reset(seed=i)`` shows the stimuli of the job of seed index ``i`` of the condition: the
@@ -24,18 +24,18 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
+from vbench._engine.execution import build_components, job_seeds
+from vbench._engine.jobs import ControllerChoice, JobSpec, SeedChoice
+from vbench._engine.observation import Eyes
+from vbench._engine.schema import PhaseConfig
+from vbench._engine.stepper import ProtocolStepper
+from vbench._engine.stimuli import StimulusStream
+from vbench._host.plugins import Registry, default_registry
+from vbench._host.textures import load_texture_set
 from vbench.api import PAPER_ACTIONS_DEG, StereoFrame, TextureSet
-from vbench.execution import build_components, job_seeds
 from vbench.gym.condition import PLACEHOLDER, resolve_condition
 from vbench.gym.layout import Layout, LayoutKind, Observation
 from vbench.gym.rewards import IntrinsicConfig, IntrinsicReward, RewardKind
-from vbench.jobs import ControllerChoice, JobSpec, SeedChoice
-from vbench.observation import Eyes
-from vbench.plugins import Registry, default_registry
-from vbench.schema import PhaseConfig
-from vbench.stepper import ProtocolStepper
-from vbench.stimuli import StimulusStream
-from vbench.textures import load_texture_set
 
 #: The largest relative vergence change of the continuous action space, deg.
 MAX_ACTION_DEG = 8.0

@@ -18,9 +18,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from vbench import startfiles
+from vbench._engine import startfiles
+from vbench._host.plugins import Registry
 from vbench.api import ComponentError, Controller, ControllerContext, StereoFrame
-from vbench.plugins import Registry
 
 RewardKind = Literal["error", "intrinsic"]
 ERROR_PREFIX = "error_"

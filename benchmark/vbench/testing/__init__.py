@@ -10,7 +10,7 @@
 Each ``check_*`` builds the component (twice, from one seed) and exercises its contract
 (:mod:`vbench.api`); it returns a :class:`CheckReport` of the checks that ran, or raises
 a :class:`ConformanceError` naming the component, the check and what was seen. A
-component is given by registered name, by a :class:`~vbench.plugins.ComponentSpec`, or
+component is given by registered name, by a :class:`~vbench._host.plugins.ComponentSpec`, or
 built in place with :func:`component` (to check one before registering it). Required
 parameters without a default take their ``examples`` value; ``params=`` overrides.
 

@@ -13,6 +13,8 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
+from vbench._host.plugins import ComponentKind, ComponentSpec, default_registry
+from vbench._host.textures import texture_resolver
 from vbench.api import (
     Backend,
     BackendContext,
@@ -32,10 +34,8 @@ from vbench.api import (
     TextureSet,
     TextureSetContext,
 )
-from vbench.plugins import ComponentKind, ComponentSpec, default_registry
 from vbench.scene import SCENE_PARAM
 from vbench.testing.helpers import noise_texture, shifted_pair
-from vbench.textures import texture_resolver
 
 #: The widest window a shipped controller looks at (the AEC's coarse scale), px.
 WIDEST_WINDOW = 128

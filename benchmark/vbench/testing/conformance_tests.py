@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from vbench.plugins import ComponentSpec, default_registry
+from vbench._host.plugins import ComponentSpec, default_registry
 from vbench.testing.checks import check_component
 
 

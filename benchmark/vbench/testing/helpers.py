@@ -7,9 +7,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from vbench._engine.observation import Eyes, ScheduledPerturbation
 from vbench.api import Backend, Perturbation, StereoFrame, Texture
 from vbench.imaging import smooth_noise
-from vbench.observation import Eyes, ScheduledPerturbation
 
 
 def noise_texture(size: int = 512, seed: int = 0, smooth: int = 3, name: str = "") -> Texture:

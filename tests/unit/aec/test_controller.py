@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 from pydantic import ValidationError
 
-from vbench import startfiles
+from vbench._engine import startfiles
 from vbench.api import (
     PAPER_ACTIONS_DEG,
     ComponentError,

@@ -10,9 +10,9 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
+from vbench._host.plugins import Registry
+from vbench._host.textures import texture_resolver
 from vbench.api import Backend, BackendContext
-from vbench.plugins import Registry
-from vbench.textures import texture_resolver
 
 SIMULATORS = ("mujoco", "pybullet")
 

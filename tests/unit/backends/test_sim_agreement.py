@@ -12,8 +12,8 @@ import pytest
 from simulators import SIMULATORS, build, simulator_fixture
 from support import measure_shift, ncc, require
 
+from vbench._host.plugins import Registry
 from vbench.api import Backend, Perturbation, TextureSet
-from vbench.plugins import Registry
 from vbench.testing import Viewer
 from vbench_perturbations import CameraRotation
 

@@ -12,8 +12,8 @@ from pydantic import ValidationError
 from simulators import SIMULATORS, build, simulator_fixture
 from support import require
 
+from vbench._host.plugins import Registry
 from vbench.api import Backend, Box, ComponentError, Texture, TextureSet
-from vbench.plugins import Registry
 from vbench_headmodel import HeadModel, to_mjcf, to_urdf
 from vbench_mujoco import MujocoParams, gl
 from vbench_mujoco.backend import import_mujoco

@@ -12,8 +12,8 @@ from pathlib import Path
 
 from support import SCENARIOS, write_scenario
 
-from vbench.plugins import Registry
-from vbench.scenario import load_scenario
+from vbench._engine.scenario import load_scenario
+from vbench._host.plugins import Registry
 
 SCENARIO = """
 [scenario]

@@ -14,11 +14,11 @@ from pydantic import ValidationError
 from simulators import SIMULATORS, build
 from support import measure_shift, require, texture_set_plugin, write_scenario
 
+from vbench._engine.execution import run_job
+from vbench._engine.jobs import digest
+from vbench._engine.scenario import load_scenario
+from vbench._host.plugins import Registry, load_registry
 from vbench.api import Backend, BackendContext, ComponentError, GazeHit, TextureSet
-from vbench.execution import run_job
-from vbench.jobs import digest
-from vbench.plugins import Registry, load_registry
-from vbench.scenario import load_scenario
 from vbench.scene import Scene
 from vbench.testing import ConformanceError, check_backend, component, noise_texture
 from vbench_mujoco import MujocoParams

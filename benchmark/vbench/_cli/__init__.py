@@ -1,0 +1,4 @@
+"""The command line: ``vbench`` and its commands.
+
+Internal: not part of the plugin contract.
+"""

@@ -1,0 +1,4 @@
+"""The engine: scenario -> jobs -> protocol -> execution -> executors -> store.
+
+Internal: not part of the plugin contract.
+"""

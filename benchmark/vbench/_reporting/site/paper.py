@@ -1,0 +1,68 @@
+"""What Lonini et al. (2013) report, to show beside vbench's numbers.
+
+The paper gives the AEC's AME at the end of training for every insult and the greedy
+test median for a few (5 runs x 100,000 iterations each; read off its figures, hence
+the "~"), and about 7.5 deg for a random policy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from vbench._engine import metrics_catalog as catalog
+
+
+@dataclass(frozen=True)
+class PaperValue:
+    """A value the paper reports: ``metric`` is a vbench metric name."""
+
+    metric: str
+    value: float
+    approximate: bool = True
+
+    def format(self) -> str:
+        name = {_TEST: "test", _AME: "AME"}.get(self.metric, self.metric)
+        return f"{name} {'~' if self.approximate else ''}{self.value:g}"
+
+
+_TEST, _AME = catalog.TEST_MEDIAN.name, catalog.AME_FINAL.name
+
+#: The AEC trained under each insult (the paper's Figs. 4 and 5, and its text).
+AEC_UNDER_INSULT: dict[str, tuple[PaperValue, ...]] = {
+    "clean": (PaperValue(_TEST, 0.15, approximate=False), PaperValue(_AME, 0.2)),
+    "pan 2": (PaperValue(_AME, 0.2),),
+    "pan 4": (PaperValue(_AME, 0.2),),
+    "blur 4": (PaperValue(_TEST, 0.25), PaperValue(_AME, 1.0)),
+    "blur 16": (PaperValue(_AME, 3.0),),
+    "roll 5": (PaperValue(_TEST, 0.15), PaperValue(_AME, 1.0)),
+    "roll 15": (PaperValue(_AME, 2.0),),
+    "roll 25": (PaperValue(_AME, 6.0),),
+    "tilt 2": (PaperValue(_TEST, 0.25), PaperValue(_AME, 1.0)),
+    "tilt 6": (PaperValue(_AME, 2.5),),
+    "tilt 16": (PaperValue(_AME, 8.5),),
+}
+RANDOM_POLICY = (PaperValue(_AME, 7.5),)
+#: The scenarios that repeat the paper's own runs (the others extend it).
+PAPER_SCENARIOS = frozenset({"control", "pan_sweep", "blur_sweep", "roll_sweep", "tilt_sweep",
+                             "random_baseline"})
+
+
+def paper_values(scenario: str, plugin: str, insult: str, backend: str, trained: bool
+                 ) -> tuple[PaperValue, ...]:
+    """What the paper reports for a row of one of its own runs, if anything: the AEC
+    trained under an insult on the planar scene, and the random policy."""
+    if scenario not in PAPER_SCENARIOS or backend != "planar":
+        return ()
+    if plugin == "aec" and trained:
+        return AEC_UNDER_INSULT.get(insult, ())
+    if plugin == "random" and insult == "clean":
+        return RANDOM_POLICY
+    return ()
+
+
+def headline(values: tuple[PaperValue, ...], metric: str) -> PaperValue | None:
+    """The paper's value of ``metric``, or else its first value (another metric)."""
+    for value in values:
+        if value.metric == metric:
+            return value
+    return values[0] if values else None

@@ -1,0 +1,4 @@
+"""Shipping: the scenario catalog and its cost model, result records, verify.
+
+Internal: not part of the plugin contract.
+"""
