@@ -21,8 +21,8 @@ pytest.importorskip("ray", reason="needs the extra [ray]: pip install -e '.[ray]
 
 from support import write_scenario
 
-from vbench._engine.execution import execute
 from vbench._engine.executors import ProcessPoolExecutor
+from vbench._engine.job_run import execute
 from vbench._engine.scenario import load_scenario
 from vbench._host.plugins import default_registry
 from vbench.api import ExecutorContext, JobOutcome, NoParams

@@ -19,7 +19,7 @@ from gymnasium.error import ResetNeeded
 from gymnasium.utils.env_checker import check_env
 
 import vbench.gym
-from vbench._engine.execution import build_components, job_seeds
+from vbench._engine.job_run import build_components, job_seeds
 from vbench._engine.jobs import SeedChoice
 from vbench._engine.protocol import make_schedule, run_phase
 from vbench._host.plugins import Registry

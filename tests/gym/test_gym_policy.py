@@ -14,7 +14,7 @@ pytest.importorskip("gymnasium", reason="needs the extra [gym]: pip install -e '
 import gymnasium as gym
 
 import vbench.gym  # noqa: F401 - registers the envs
-from vbench._engine.execution import run_job
+from vbench._engine.job_run import run_job
 from vbench._engine.scenario import load_scenario
 from vbench._host.plugins import Registry
 from vbench.errors import ComponentError

@@ -10,7 +10,7 @@ from types import ModuleType
 import pytest
 from support import require
 
-from vbench._engine.execution import run_job
+from vbench._engine.job_run import run_job
 from vbench._engine.scenario import load_scenario
 from vbench._host.plugins import Registry
 

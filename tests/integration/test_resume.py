@@ -167,8 +167,8 @@ def test_the_api_runs_in_process_plugins_and_a_nan_action_fails_its_job(
         tmp_path: Path) -> None:
     from rich.console import Console
 
-    from vbench._engine.runner import run_scenario
     from vbench._engine.scenario import load_scenario
+    from vbench._engine.scenario_run import run_scenario
 
     registry = plugins.load_registry([controller_plugin("wild", wild=Wild)])
     path = write_scenario(tmp_path, SLOW.format(iterations=200).replace("random", "wild")

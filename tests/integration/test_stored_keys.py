@@ -14,8 +14,8 @@ from rich.console import Console
 from vbench._cli.cli import main
 from vbench._engine.job_record import KEY_VERSION, decode_job
 from vbench._engine.results import ResultStore
-from vbench._engine.runner import run_scenario
 from vbench._engine.scenario import load_scenario
+from vbench._engine.scenario_run import run_scenario
 from vbench._host.plugins import Registry
 from vbench._shipping.submission import read_submission
 from vbench._shipping.verify import verify

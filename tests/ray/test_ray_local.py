@@ -17,7 +17,7 @@ pytest.importorskip("ray", reason="needs the extra [ray]: pip install -e '.[ray]
 from support import write_scenario
 
 from vbench._cli.cli import main
-from vbench._engine.execution import execute
+from vbench._engine.job_run import execute
 from vbench._engine.results import ResultStore
 from vbench._engine.scenario import load_scenario
 from vbench._host.plugins import default_registry

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 
 import pytest
 
-from vbench._engine.execution import learned_metrics
+from vbench._engine.job_run import learned_metrics
 from vbench.api import ComponentError, Controller, StereoFrame
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from vbench._engine.recovery import Events, recovery_metrics, schedule_events, window_means
+from vbench._engine.recovery_metrics import Events, recovery_metrics, schedule_events, window_means
 from vbench._engine.schedules import InsultSchedule as Schedule
 from vbench._engine.schema import RampConfig
 

@@ -11,11 +11,11 @@ from support import write_scenario
 from vbench._engine.jobs import JobOrigin, JobResult
 from vbench._engine.observation import Eyes, ScheduledPerturbation
 from vbench._engine.protocol import make_schedule, run_phase
-from vbench._engine.restore import stored_job
 from vbench._engine.results import ResultStore
 from vbench._engine.scenario import load_scenario
 from vbench._engine.schedules import InsultSchedule, change_points
 from vbench._engine.schema import EvalConfig, RampConfig, TrainConfig
+from vbench._engine.stored_run import stored_job
 from vbench._host.plugins import Registry
 from vbench.api import Controller, Perturbation, StereoFrame
 from vbench.errors import ScenarioError

@@ -119,7 +119,7 @@ def actions_beyond_range(phase: str) -> Metric:
 
 # --- selections ---------------------------------------------------------------------------
 
-#: After an insult's onset, and after its offset (vbench._engine.recovery).
+#: After an insult's onset, and after its offset (vbench._engine.recovery_metrics).
 RECOVERY_ONSET = (PRE_ONSET, PEAK_AFTER_ONSET, RECOVERY_STIMULI, RECOVERED)
 RECOVERY_OFFSET = (PRE_OFFSET, PEAK_AFTER_OFFSET, RECOVERY_AFTER_OFFSET,
                    RECOVERED_AFTER_OFFSET)

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from vbench._engine.metrics import block_means, stimulus_errors, training_curve
-from vbench._engine.recovery import PRE_STIMULI, Events, first_stimulus_at, schedule_events
+from vbench._engine.recovery_metrics import PRE_STIMULI, Events, first_stimulus_at, schedule_events
 from vbench._engine.results import ResultStore, RunRow
 from vbench._reporting.grouping import group_runs, natural_key
 from vbench.api import COMMAND_PROBE

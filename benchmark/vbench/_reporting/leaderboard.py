@@ -19,7 +19,7 @@ from vbench._reporting.grouping import group_runs, natural_key
 
 #: Training iterations at which the AME curve is reported (if the run is that long).
 CHECKPOINTS = catalog.CHECKPOINTS
-#: Recovery after an insult's onset or offset mid-training (vbench._engine.recovery); only
+#: Recovery after an insult's onset or offset mid-training (vbench._engine.recovery_metrics); only
 #: scenarios with such a schedule have them, so other tables keep their columns.
 RECOVERY_COLUMNS = catalog.names(catalog.RECOVERY)
 #: Columns a seed may lack by what it did (a seed that never recovered has no recovery

@@ -10,9 +10,9 @@ from importlib import metadata
 from pathlib import Path
 
 from vbench._engine import startfiles
-from vbench._engine.execution import RECORDED_DISTRIBUTIONS
-from vbench._engine.restore import stored_job
+from vbench._engine.job_run import RECORDED_DISTRIBUTIONS
 from vbench._engine.results import ResultStore, RunRow
+from vbench._engine.stored_run import stored_job
 from vbench._host.plugins import ComponentKind, Registry
 from vbench._reporting.leaderboard import checkpoint_values
 from vbench._shipping import catalog

@@ -18,12 +18,12 @@ from pathlib import Path
 import numpy as np
 
 from vbench._engine import metrics_catalog as catalog
-from vbench._engine.execution import execute
 from vbench._engine.job_record import decode_job
+from vbench._engine.job_run import execute
 from vbench._engine.jobs import JobResult, JobSpec
 from vbench._engine.metrics import training_curve
-from vbench._engine.restore import CHANGED, job_of
-from vbench._engine.runner import ExecutorChoice, make_executor
+from vbench._engine.scenario_run import ExecutorChoice, make_executor
+from vbench._engine.stored_run import CHANGED, job_of
 from vbench._host.plugins import Registry
 from vbench._reporting.leaderboard import CHECKPOINTS
 from vbench._shipping.submission import SubmissionRecord, SubmittedRun, Verification, sha256_bytes

@@ -24,7 +24,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
-from vbench._engine.execution import build_components, job_seeds
+from vbench._engine.job_run import build_components, job_seeds
 from vbench._engine.jobs import ControllerChoice, JobSpec, SeedChoice
 from vbench._engine.observation import Eyes
 from vbench._engine.schema import PhaseConfig

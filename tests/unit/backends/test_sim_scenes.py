@@ -14,7 +14,7 @@ from pydantic import ValidationError
 from simulators import SIMULATORS, build
 from support import measure_shift, require, texture_set_plugin, write_scenario
 
-from vbench._engine.execution import run_job
+from vbench._engine.job_run import run_job
 from vbench._engine.jobs import digest
 from vbench._engine.scenario import load_scenario
 from vbench._host.plugins import Registry, load_registry

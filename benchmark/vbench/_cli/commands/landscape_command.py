@@ -14,8 +14,8 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from vbench._cli.commands.options import db_option
-from vbench._engine.restore import restored, stored_job
 from vbench._engine.results import ResultStore, RunRow
+from vbench._engine.stored_run import restored, stored_job
 from vbench._host.plugins import Registry, default_registry
 from vbench._host.textures import load_texture_set
 from vbench._reporting.figures import landscape_figure

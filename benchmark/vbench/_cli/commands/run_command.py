@@ -11,7 +11,7 @@ from rich.console import Console
 from vbench._cli.commands.options import announce_located, db_option, set_option
 from vbench._engine.dotted import parse_assignment
 from vbench._engine.results import ResultStore
-from vbench._engine.runner import ExecutorChoice, RunSummary, make_executor, run_scenarios
+from vbench._engine.scenario_run import ExecutorChoice, RunSummary, make_executor, run_scenarios
 from vbench._engine.suite import batches, plan, ready
 from vbench._engine.suite import scenario_files as expand_files
 from vbench._host.plugins import default_registry

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from vbench._engine.runner import git_revision
+from vbench._engine.scenario_run import git_revision
 from vbench._host.plugins import default_registry
 from vbench._shipping.submission import read_submission, write_submission
 from vbench._shipping.submit import who

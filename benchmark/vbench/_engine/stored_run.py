@@ -9,8 +9,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from vbench._engine.execution import STATE_FILE, Components, build_components
 from vbench._engine.job_record import StoredComponent, StoredJob
+from vbench._engine.job_run import STATE_FILE, Components, build_components
 from vbench._engine.jobs import (
     Configured,
     ControllerChoice,

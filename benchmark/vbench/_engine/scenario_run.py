@@ -21,7 +21,7 @@ from rich.markup import escape
 
 import vbench
 from vbench._engine import metrics_catalog as catalog
-from vbench._engine.execution import execute
+from vbench._engine.job_run import execute
 from vbench._engine.jobs import JobOrigin, JobResult, JobSpec
 from vbench._engine.progress import progress_view
 from vbench._engine.results import ResultStore

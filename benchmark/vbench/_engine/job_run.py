@@ -28,7 +28,7 @@ from vbench._engine.jobs import JobResult, JobSpec, TextureSetChoice
 from vbench._engine.metrics import LEARNED_PREFIX, evaluation_metrics, training_metrics
 from vbench._engine.observation import Eyes, ScheduledPerturbation
 from vbench._engine.protocol import PhaseRecord, ProgressCallback, make_schedule, run_phase
-from vbench._engine.recovery import recovery_metrics, schedule_events
+from vbench._engine.recovery_metrics import recovery_metrics, schedule_events
 from vbench._engine.schedules import ramped
 from vbench._engine.schema import EvalConfig, TrainConfig
 from vbench._host.plugins import ComponentSpec, Registry, default_registry
