@@ -25,26 +25,33 @@ VERSION2_KEYS = {
 }
 
 
-def test_version_2_keys_stay_put(registry: Registry) -> None:
-    from support import SCENARIOS
+def shipped(name: str) -> Path:
+    """A shipped scenario, skipped (naming the extra) when its backend is not installed."""
+    from support import SCENARIOS, require
 
-    for name, pinned in VERSION2_KEYS.items():
-        keys = [job.key for job in load_scenario(SCENARIOS / name, registry).jobs()]
-        assert hashlib.sha256(",".join(keys).encode()).hexdigest()[:16] == pinned, name
+    if name == "scene3d.toml":
+        require("mujoco", "mujoco")
+    return Path(SCENARIOS / name)
+
+
+@pytest.mark.parametrize("name", sorted(VERSION2_KEYS))
+def test_version_2_keys_stay_put(registry: Registry, name: str) -> None:
+    keys = [job.key for job in load_scenario(shipped(name), registry).jobs()]
+    assert hashlib.sha256(",".join(keys).encode()).hexdigest()[:16] == VERSION2_KEYS[name]
 
 
 @pytest.mark.parametrize("version", [1, 2])
-def test_every_shipped_form_reads_back_to_itself(registry: Registry, version: int) -> None:
-    from support import SCENARIOS
-
-    for name in ("recovery.toml", "drift.toml", "scene3d.toml", "classic_pan.toml"):
-        for job in load_scenario(SCENARIOS / name, registry).jobs(version):
-            stored = decode_job(job.canonical())
-            assert stored.key_version == version and stored.key == job.key
-            assert stored.form() == job.canonical()
-            assert stored.protocol == job.protocol
-            assert [p.schedule for p in stored.perturbations] == [
-                p.schedule for p in job.perturbations]
+@pytest.mark.parametrize("name", ["recovery.toml", "drift.toml", "scene3d.toml",
+                                  "classic_pan.toml"])
+def test_every_shipped_form_reads_back_to_itself(registry: Registry, version: int,
+                                                 name: str) -> None:
+    for job in load_scenario(shipped(name), registry).jobs(version):
+        stored = decode_job(job.canonical())
+        assert stored.key_version == version and stored.key == job.key
+        assert stored.form() == job.canonical()
+        assert stored.protocol == job.protocol
+        assert [p.schedule for p in stored.perturbations] == [
+            p.schedule for p in job.perturbations]
 
 
 def test_version_1_leaves_out_what_it_always_did(registry: Registry) -> None:

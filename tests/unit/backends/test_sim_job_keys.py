@@ -10,10 +10,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from support import SCENARIOS, write_scenario
+from support import SCENARIOS, require, write_scenario
 
 from vbench._engine.scenario import load_scenario
 from vbench._host.plugins import Registry
+
+require("mujoco", "mujoco")
+require("pybullet", "pybullet")
 
 SCENARIO = """
 [scenario]
