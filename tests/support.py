@@ -254,20 +254,22 @@ def robot_matches_planar(db: Path, scenario: str, via: str, label: str, iteratio
 
 
 def protocol_step(backend: Any, controller: Any, textures: Any) -> tuple[Any, Callable[[], None]]:
-    """``controller``'s eyes on ``backend`` and one training iteration as the protocol's
-    loop runs it: render the window, act, move the eyes; a new stimulus (a texture of
-    ``textures``, a depth, a whole-degree vergence) every 10 steps. For the benchmarks."""
-    from vbench.testing import Viewer
+    """``controller``'s eyes on ``backend`` and one training iteration as ``run_phase``
+    runs it, through the same protocol stepper: the training protocol's stimuli (a new
+    texture, depth and whole-degree vergence every 10 steps), drawn on without end. For
+    the benchmarks."""
+    from vbench._engine.observation import Eyes
+    from vbench._engine.schema import TrainConfig
+    from vbench._engine.stepper import ProtocolStepper
+    from vbench._engine.stimuli import StimulusStream
 
-    eyes = Viewer(backend, controller.observation_size)
-    rng = np.random.default_rng(1)
+    eyes = Eyes(backend, [], controller.observation_size)
+    stream = StimulusStream.drawn(TrainConfig(iterations=10_000), textures,
+                                  np.random.default_rng(1))
+    stepper = ProtocolStepper(backend, eyes, stream, training=True)
     counter = itertools.count()
 
     def step() -> None:
-        i = next(counter)
-        if i % 10 == 0:
-            backend.set_stimulus(textures.textures[int(rng.integers(len(textures)))],
-                                 float(rng.uniform(0.5, 2.0)))
-            backend.set_vergence(float(rng.integers(1, 17)))
-        backend.set_vergence(backend.vergence_deg + controller.act(eyes.observe(), i % 10 == 0))
+        moved = stepper.begin(next(counter))
+        stepper.command(float(controller.act(stepper.observe(), moved.new_stimulus)))
     return eyes, step
