@@ -9,8 +9,8 @@ loads no plugins by itself: ``import vbench.gym`` first, or name the module in t
 from __future__ import annotations
 
 from vbench.gym.env import MAX_ACTION_DEG, VergenceEnv
-from vbench.gym.layout import Layout, stereo
 from vbench.gym.variants import ENV_IDS, PAPER_INSULTS, register_envs
+from vbench.observation_layout import Layout, stereo
 
 __all__ = ["ENV_IDS", "MAX_ACTION_DEG", "PAPER_INSULTS", "Layout", "VergenceEnv",
            "register_envs", "stereo"]

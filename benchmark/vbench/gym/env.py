@@ -34,8 +34,8 @@ from vbench._host.plugins import Registry, default_registry
 from vbench._host.textures import load_texture_set
 from vbench.api import PAPER_ACTIONS_DEG, StereoFrame, TextureSet
 from vbench.gym.condition import PLACEHOLDER, resolve_condition
-from vbench.gym.layout import Layout, LayoutKind, Observation
 from vbench.gym.rewards import IntrinsicConfig, IntrinsicReward, RewardKind
+from vbench.observation_layout import Layout, LayoutKind, Observation
 
 #: The largest relative vergence change of the continuous action space, deg.
 MAX_ACTION_DEG = 8.0
