@@ -2,7 +2,7 @@
 
 Decoding the 29 natural images (PNG, to gray, the central square) takes about half a
 second, paid by every ``vbench run`` and every pool worker. The float32 result is stored
-as ``.npy`` under ``<XDG_CACHE_HOME or ~/.cache>/vbench/_host/textures``, named by the sha256
+as ``.npy`` under ``<XDG_CACHE_HOME or ~/.cache>/vbench/textures``, named by the sha256
 of the image file's bytes, Pillow's and NumPy's versions and :data:`FORMAT`: another
 image, decoder or conversion gets another name, so nothing stale is ever read. The cache
 is only a shortcut: a folder that cannot be written, or a file that cannot be read, falls

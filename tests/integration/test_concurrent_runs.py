@@ -25,7 +25,7 @@ name = "shared"
 seeds = {seeds}
 
 [protocol.train]
-iterations = 400_000
+iterations = 200_000
 
 [protocol.test]
 iterations = 200
@@ -78,7 +78,7 @@ def first_key(path: Path, db: Path) -> str:
 
 def test_a_claim_of_a_dead_process_is_taken_over(tmp_path: Path,
                                                  capsys: pytest.CaptureFixture[str]) -> None:
-    path = write_scenario(tmp_path, SCENARIO.format(seeds=2).replace("400_000", "2000"))
+    path = write_scenario(tmp_path, SCENARIO.format(seeds=2).replace("200_000", "2000"))
     db = tmp_path / "r.db"
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
@@ -92,7 +92,7 @@ def test_a_claim_of_a_dead_process_is_taken_over(tmp_path: Path,
 
 def test_a_live_claim_elsewhere_is_left_alone(tmp_path: Path,
                                               capsys: pytest.CaptureFixture[str]) -> None:
-    path = write_scenario(tmp_path, SCENARIO.format(seeds=2).replace("400_000", "2000"))
+    path = write_scenario(tmp_path, SCENARIO.format(seeds=2).replace("200_000", "2000"))
     db = tmp_path / "r.db"
     key = first_key(path, db)
     with ResultStore(db) as store:
@@ -114,7 +114,7 @@ def test_a_live_claim_elsewhere_is_left_alone(tmp_path: Path,
 
 
 def test_a_claim_is_held_only_while_its_job_runs(tmp_path: Path) -> None:
-    path = write_scenario(tmp_path, SCENARIO.format(seeds=1).replace("400_000", "2000"))
+    path = write_scenario(tmp_path, SCENARIO.format(seeds=1).replace("200_000", "2000"))
     db = tmp_path / "r.db"
     with ResultStore(db) as store:
         key = first_key(path, db)

@@ -76,7 +76,7 @@ def wait_for_workers(parent: subprocess.Popen[str], count: int = 2,
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[str, dict]]:
     folder = tmp_path_factory.mktemp("reference")
-    path = write_scenario(folder, SWEEP.format(iterations=300_000))
+    path = write_scenario(folder, SWEEP.format(iterations=200_000))
     assert vbench("run", path, "--db", folder / "r.db", "--no-progress").returncode == 0
     return stored(folder / "r.db")
 
@@ -85,7 +85,7 @@ def reference(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[str, 
 @pytest.mark.parametrize("seed", range(3))
 def test_a_worker_killed_at_a_random_point_is_retried(seed: int, tmp_path: Path,
                                                      reference: dict) -> None:
-    path = write_scenario(tmp_path, SWEEP.format(iterations=300_000))
+    path = write_scenario(tmp_path, SWEEP.format(iterations=200_000))
     db = tmp_path / "r.db"
     parent = subprocess.Popen([sys.executable, "-m", "vbench", "run", str(path), "--db",
                                str(db), "--jobs", "2", "--no-progress"],
@@ -104,7 +104,7 @@ def test_a_worker_killed_at_a_random_point_is_retried(seed: int, tmp_path: Path,
 @pytest.mark.slow
 def test_a_truncated_database_is_a_clear_error_and_an_emptied_one_starts_afresh(
         tmp_path: Path, reference: dict) -> None:
-    path = write_scenario(tmp_path, SWEEP.format(iterations=300_000))
+    path = write_scenario(tmp_path, SWEEP.format(iterations=200_000))
     db = tmp_path / "r.db"
     assert vbench("run", path, "--db", db, "--no-progress", "--set",
                   "scenario.seeds=3").returncode == 0

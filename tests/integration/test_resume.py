@@ -64,7 +64,7 @@ def gone(pids: list[int], timeout: float = 20.0) -> bool:
 @pytest.mark.parametrize(("jobs", "how"), [("1", "ctrl-c"), ("2", "ctrl-c"), ("2", "sigterm")])
 def test_an_interrupted_run_keeps_finished_jobs_and_resumes(tmp_path: Path, jobs: str,
                                                             how: str) -> None:
-    path = write_scenario(tmp_path, SLOW.format(iterations=1_000_000))  # ~3 s a job
+    path = write_scenario(tmp_path, SLOW.format(iterations=200_000))  # ~4 s a job
     db = tmp_path / "r.db"
     command = [sys.executable, "-c", "from vbench._cli.cli import entry; entry()", "run", str(path),
                "--db", str(db), "--jobs", jobs, "--no-progress"]

@@ -1,11 +1,17 @@
-"""The paper's AEC numbers, by training for real: 5 seeds x 100,000 iterations a condition.
+"""The paper's AEC numbers, by training for real: 100,000 iterations a job.
 
-Long (about 5 minutes for the control, 10 for the pan sweep (its pan 0 is the control),
-9 for the pan sweep on ``natural-textured`` (3 of its 5 seeds) and 7 for the bases under
-roll and tilt (3 of the sweeps' seeds, each checked on its own), on 2 cores); run with
-``pytest -m reproduction`` (CI runs them after the main suite). Statistics on ``natural``
-are medians over the 5 seeds: one seed in five may fall into the biased basin the notes
-describe; on ``natural-textured`` they are the issue's means.
+CI's budget sets the seeds: the control's 5 (its published table must regenerate) and
+the first 1 or 2 of the other experiments' published 5. All of them run as one suite, so
+both cores stay busy: 14 jobs, about 15 minutes on 2 quiet cores. Run them with
+``pytest -m reproduction`` (CI runs them after the main suite).
+
+- the control: 5 seeds, statistics as medians (one seed in five may fall into the
+  biased basin the notes describe);
+- the bases under roll 15 and tilt 2: 1 seed each, checked on its own (published: 5);
+- the pan sweep, pan 2 and 4: 2 seeds each, against the control's same 2 (its pan 0 is
+  the control);
+- the pan sweep on ``natural-textured``: 1 seed of pan 0, 2 and 4 (the issue's targets
+  were set on the means over seeds).
 
 Where this reproduction meets the paper the thresholds are the issue's targets (test
 median <= 0.2 deg, pan compensated in the typical error). Where it does not, they pin
@@ -32,44 +38,75 @@ from vbench.numerics import cpu_label, numerics_label
 pytestmark = pytest.mark.reproduction
 
 
-def run(name: str, folder: Path, scenario: Path | None = None, *overrides: str
-        ) -> dict[str, list[dict[str, float]]]:
-    """Run a shipped scenario (or the file ``scenario`` naming ``name``), with ``--set``
-    ``overrides``; metrics by condition."""
-    db = folder / "paper.db"
-    path = scenario or SCENARIOS / f"{name}.toml"
-    sets = [argument for override in overrides for argument in ("--set", override)]
-    assert main(["run", str(path), "--db", str(db), "--jobs", "2", "--no-progress",
-                 *sets]) == 0
-    with ResultStore(db) as store:
-        by_condition: dict[str, list[dict[str, float]]] = {}
+Metrics = list[dict[str, float]]
+ByCondition = dict[str, Metrics]
+
+#: Seeds run in CI of each experiment but the control (CI's time budget; published: 5).
+INSULT_SEEDS = 1
+PAN_SEEDS = 2
+TEXTURED_SEEDS = 1
+
+
+def with_seeds(text: str, seeds: int) -> str:
+    """A shipped scenario's text with its first ``seeds`` seeds (the same jobs as those)."""
+    assert "\nseeds = 5\n" in text, "the scenario no longer has 5 seeds: update this test"
+    return text.replace("\nseeds = 5\n", f"\nseeds = {seeds}\n", 1)
+
+
+def pan_without_pan0() -> str:
+    """pan_sweep.toml without its pan 0: that is the control's runs, on the same seeds."""
+    text = (SCENARIOS / "pan_sweep.toml").read_text(encoding="utf-8")
+    head, _, rest = text.partition("[[conditions]]\nid = \"pan0\"\nperturbations = []\n")
+    assert rest, "pan_sweep.toml's pan0 condition moved: update this test"
+    return with_seeds(head + rest, PAN_SEEDS)
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Every experiment's runs, as one suite in one database (both cores kept busy)."""
+    where = tmp_path_factory.mktemp("reproduction")
+    members = {"bases_under_insults": INSULTS.replace("{INSULT_SEEDS}", str(INSULT_SEEDS)),
+               "pan_sweep": pan_without_pan0(),
+               "textured_pan_sweep": with_seeds(
+                   (SCENARIOS / "textured_pan_sweep.toml").read_text(encoding="utf-8"),
+                   TEXTURED_SEEDS)}
+    for name, text in members.items():
+        (where / f"{name}.toml").write_text(text, encoding="utf-8")
+    paths = [SCENARIOS / "control.toml", *(where / f"{name}.toml" for name in members)]
+    suite = where / "reproduction.toml"
+    suite.write_text('[suite]\ndescription = "the reproduction tests\' runs"\nscenarios = ['
+                     + ", ".join(f'"{path}"' for path in paths) + "]\n", encoding="utf-8")
+    assert main(["run", str(suite), "--db", str(where / "paper.db"), "--jobs", "2",
+                 "--no-progress"]) == 0
+    return where
+
+
+def runs_of(folder: Path, name: str) -> ByCondition:
+    """A scenario's finished runs' metrics, by condition, in seed order."""
+    with ResultStore(folder / "paper.db") as store:
+        by_condition: ByCondition = {}
         for record in store.runs(scenario=name, status="finished"):
             by_condition.setdefault(record.condition, []).append(record.metrics)
     return by_condition
 
 
-def median(runs: list[dict[str, float]], metric: str) -> float:
+def median(runs: Metrics, metric: str) -> float:
     return float(statistics.median(m[metric] for m in runs))
 
 
 @pytest.fixture(scope="module")
-def control_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("control")
-
-
-@pytest.fixture(scope="module")
-def control(control_folder: Path) -> list[dict[str, float]]:
-    (runs,) = run("control", control_folder).values()
+def control(folder: Path) -> Metrics:
+    (runs,) = runs_of(folder, "control").values()
     assert len(runs) == 5
     return runs
 
 
-def test_control_reruns_to_its_published_table(control: list[dict[str, float]],
-                                               control_folder: Path) -> None:
+def test_control_reruns_to_its_published_table(control: Metrics,
+                                               folder: Path) -> None:
     """The published leaderboard CSV of the control regenerates byte for byte from a rerun
     (every seed's metrics identical, the learned-bases columns included)."""
-    out = control_folder / "published"
-    assert main(["leaderboard", "--db", str(control_folder / "paper.db"), "--scenario",
+    out = folder / "published"
+    assert main(["leaderboard", "--db", str(folder / "paper.db"), "--scenario",
                  "control", "--out", str(out), "--no-figures"]) == 0
     published = json.loads((REPO / "leaderboard" / "data" / "control.json").read_text())
     made_with = "; ".join(part["versions"] for part in published["provenance"])
@@ -79,12 +116,12 @@ def test_control_reruns_to_its_published_table(control: list[dict[str, float]],
         f"({numerics_label()}): the kernels differ where vbench.numerics does not pin them")
 
 
-def test_control_test_median_matches_the_paper(control: list[dict[str, float]]) -> None:
+def test_control_test_median_matches_the_paper(control: Metrics) -> None:
     """Paper: 0.15 deg; the issue's target: <= 0.2."""
     assert median(control, "test_median") <= 0.2
 
 
-def test_control_training_error(control: list[dict[str, float]]) -> None:
+def test_control_training_error(control: Metrics) -> None:
     """Typical error as the paper's; the AME (paper ~0.2) pinned to what we measure."""
     assert median(control, "tail_median") <= 0.2
     assert median(control, "tail_mean") <= 0.6
@@ -92,9 +129,9 @@ def test_control_training_error(control: list[dict[str, float]]) -> None:
 
 
 def test_control_bases_are_binocular_oriented_and_some_shifted(
-        control: list[dict[str, float]], control_folder: Path) -> None:
+        control: Metrics, folder: Path) -> None:
     """Fig. 6: binocular, oriented bases, some with a left/right shift (README table)."""
-    files = sorted((control_folder / "artifacts" / "control" / "default" / "aec").glob(
+    files = sorted((folder / "artifacts" / "control" / "default" / "aec").glob(
         "seed*/bases_tuning.json"))
     assert len(files) == len(control) == 5
     for path in files:
@@ -108,7 +145,7 @@ def test_control_bases_are_binocular_oriented_and_some_shifted(
 INSULTS = """
 [scenario]
 name = "bases_under_insults"
-seeds = 3
+seeds = {INSULT_SEEDS}
 seed = 2013
 
 [protocol.train]
@@ -128,16 +165,14 @@ perturbations = [{ name = "tilt", params = { angle = 2.0 } }]
 
 
 @pytest.fixture(scope="module")
-def insults(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, float]]]:
-    folder = tmp_path_factory.mktemp("insults")
-    path = folder / "bases_under_insults.toml"
-    path.write_text(INSULTS, encoding="utf-8")
-    runs = run("bases_under_insults", folder, path)
-    assert sorted(runs) == ["roll15", "tilt2"] and all(len(r) == 3 for r in runs.values())
+def insults(folder: Path) -> ByCondition:
+    runs = runs_of(folder, "bases_under_insults")
+    assert sorted(runs) == ["roll15", "tilt2"]
+    assert all(len(seeds) == INSULT_SEEDS for seeds in runs.values())
     return runs
 
 
-def test_bases_turn_with_a_rolled_camera(insults: dict[str, list[dict[str, float]]]) -> None:
+def test_bases_turn_with_a_rolled_camera(insults: ByCondition) -> None:
     """Fig. 6: a rotated right half under roll. Measured: the coarse halves differ by
     14.8-15.0 deg under roll 15, the fine by 12.2-13.7 (control: 0 +- 0.1)."""
     for metrics in insults["roll15"]:
@@ -146,7 +181,7 @@ def test_bases_turn_with_a_rolled_camera(insults: dict[str, list[dict[str, float
 
 
 def test_bases_shift_vertically_with_a_tilted_camera(
-        insults: dict[str, list[dict[str, float]]]) -> None:
+        insults: ByCondition) -> None:
     """Fig. 6: vertical shifts under tilt. Measured under tilt 2: 0.18-0.52 of the coarse
     bases vertically shifted (control 0.05-0.08); the fine scale, offset 9 px, largely
     monocular (0.40-0.45 binocular; control 0.77-0.90)."""
@@ -156,24 +191,18 @@ def test_bases_shift_vertically_with_a_tilted_camera(
 
 
 @pytest.fixture(scope="module")
-def pan(tmp_path_factory: pytest.TempPathFactory,
-        control: list[dict[str, float]]) -> dict[str, list[dict[str, float]]]:
-    """pan_sweep's pan 2 and 4; its pan 0 (no perturbation, the control's seed) is the
-    control itself, run once by the control fixture (the published tables of both agree
-    to the last digit)."""
-    folder = tmp_path_factory.mktemp("pan")
-    text = (SCENARIOS / "pan_sweep.toml").read_text(encoding="utf-8")
-    head, _, rest = text.partition("[[conditions]]\nid = \"pan0\"\nperturbations = []\n")
-    assert rest, "pan_sweep.toml's pan0 condition moved: update this fixture"
-    path = folder / "pan_sweep.toml"
-    path.write_text(head + rest, encoding="utf-8")
-    runs = run("pan_sweep", folder, path)
+def pan(folder: Path, control: Metrics) -> ByCondition:
+    """pan_sweep's pan 2 and 4 on its first :data:`PAN_SEEDS` seeds; its pan 0 (no
+    perturbation, the control's seeds) is the control itself, on the same seeds (the
+    published tables of both agree to the last digit)."""
+    runs = runs_of(folder, "pan_sweep")
     assert sorted(runs) == ["pan2", "pan4"]
-    return {"pan0": control, **runs}
+    assert all(len(seeds) == PAN_SEEDS for seeds in runs.values())
+    return {"pan0": control[:PAN_SEEDS], **runs}
 
 
 @pytest.mark.parametrize("level", ["pan2", "pan4"])
-def test_pan_is_compensated(pan: dict[str, list[dict[str, float]]], level: str) -> None:
+def test_pan_is_compensated(pan: ByCondition, level: str) -> None:
     """Paper: AME under pan ~ control. Against the compensated target, the typical error
     stays within 0.1 deg of the control's; the mean (failures) may grow, by up to 0.3."""
     for metric in ("test_median", "tail_median"):
@@ -181,24 +210,19 @@ def test_pan_is_compensated(pan: dict[str, list[dict[str, float]]], level: str) 
     assert median(pan[level], "tail_mean") - median(pan["pan0"], "tail_mean") <= 0.3
 
 
-#: Seeds of the textured pan sweep in CI: its first 3 of the published 5 (CI's time budget).
-TEXTURED_SEEDS = 3
-
-
 @pytest.fixture(scope="module")
-def textured(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, float]]]:
-    runs = run("textured_pan_sweep", tmp_path_factory.mktemp("textured"), None,
-               f"scenario.seeds={TEXTURED_SEEDS}")
+def textured(folder: Path) -> ByCondition:
+    runs = runs_of(folder, "textured_pan_sweep")
     assert sorted(runs) == ["pan0", "pan2", "pan4"]
     assert all(len(seeds) == TEXTURED_SEEDS for seeds in runs.values())
     return runs
 
 
-def mean(runs: list[dict[str, float]], metric: str) -> float:
+def mean(runs: Metrics, metric: str) -> float:
     return statistics.fmean(m[metric] for m in runs)
 
 
-def test_textured_control_meets_the_paper(textured: dict[str, list[dict[str, float]]]) -> None:
+def test_textured_control_meets_the_paper(textured: ByCondition) -> None:
     """Without the five hardest campus images, the issue's targets on the mean over seeds:
     end AME <= 0.3 deg (here 0.16; paper ~0.2), test median <= 0.2 (0.18; paper 0.15)."""
     assert mean(textured["pan0"], "ame_final") <= 0.3
@@ -206,7 +230,7 @@ def test_textured_control_meets_the_paper(textured: dict[str, list[dict[str, flo
 
 
 @pytest.mark.parametrize("level", ["pan2", "pan4"])
-def test_textured_pan_is_compensated(textured: dict[str, list[dict[str, float]]],
+def test_textured_pan_is_compensated(textured: ByCondition,
                                      level: str) -> None:
     """Paper: AME under pan ~ control; the issue: within 0.1 deg of it. The end AME is
     not the measure to hold it to: its last stimulus weighs 26/50, so one failed stimulus

@@ -67,3 +67,17 @@ def test_the_eta_follows_the_running_jobs_rate_not_the_quick_jobs_done() -> None
     assert eta == (3 * 101_000 - 100_000) / 2_000
     view.update("long0", "test", 500, 1_000)  # a new phase keeps what the last one did
     assert view.running["long0"].progressed == 100_500
+
+
+def test_the_eta_ignores_a_job_s_start_up() -> None:
+    """A job's first report (1 iteration, after a worker's imports) sets where its rate
+    starts: no estimate until it moves, then the estimate of its rate since."""
+    now = [0.0]
+    view = ProgressView(Console(file=io.StringIO()), 1, {"a": "a"}, {"a": 100_001},
+                        clock=lambda: now[0])
+    now[0] = 30.0  # imports and compiling: no report yet
+    view.update("a", "train", 1, 100_000)
+    assert view.eta_s() is None
+    now[0] += 10.0
+    view.update("a", "train", 10_001, 100_000)  # 1,000 it/s since the first report
+    assert view.eta_s() == (100_001 - 10_001) / 1_000

@@ -29,6 +29,7 @@ class _Job:
     done: int = 0
     total: int = 0
     earlier: int = 0  # iterations of the phases it has finished
+    first: int = -1  # iterations done at its first report (-1: none yet)
 
     @property
     def progressed(self) -> int:
@@ -69,6 +70,8 @@ class ProgressView:
         if changed and job.phase:
             job.earlier += job.total
         job.phase, job.done, job.total = phase, done, total
+        if job.first < 0:
+            job.first = job.progressed
         self.show(key, job, changed)
 
     def finish(self, key: str) -> None:
@@ -87,12 +90,17 @@ class ProgressView:
 
     def eta_s(self) -> float | None:
         """Seconds until the remaining jobs end: their iterations over the running jobs'
-        summed rate when the jobs' work is known, else from the mean duration so far."""
+        summed rate when the jobs' work is known, else from the mean duration so far.
+
+        A job's rate counts from its first report, so a worker's start-up (imports,
+        compiling) before it does not make the first estimates absurd; no estimate until
+        a running job has moved since."""
         unfinished = [key for key in self.titles if key not in self.finished]
         if self.work and all(key in self.work for key in unfinished):
             now = self.clock()
-            rate = sum(job.progressed / (now - job.started)
-                       for job in self.running.values() if now > job.started)
+            rate = sum((job.progressed - job.first) / (now - job.started)
+                       for job in self.running.values()
+                       if now > job.started and job.progressed > job.first)
             if rate <= 0:
                 return None
             left = sum(self.work[key] for key in unfinished)
