@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from threadpoolctl import threadpool_limits
 
 pytest.importorskip("gymnasium", reason="needs the extra [gym]: pip install -e '.[gym]'")
 
@@ -146,8 +147,9 @@ def test_reset_seed_walks_the_stimuli_of_the_job_with_that_seed(registry: Regist
     eyes = type(parts.eyes)(parts.backend, parts.eyes.scheduled, replay.observation_size)
     schedule = make_schedule(config, len(textures), np.random.default_rng(
         seeds.schedule if phase == "train" else seeds.test))
-    record = run_phase(parts.backend, eyes, replay, textures, schedule,
-                       training=phase == "train")
+    with threadpool_limits(limits=1, user_api="blas"):  # as the env and every job run
+        record = run_phase(parts.backend, eyes, replay, textures, schedule,
+                           training=phase == "train")
     np.testing.assert_allclose(errors, record.errors, atol=1e-5)
     for observation, frame in zip(observations, replay.frames, strict=True):
         assert np.array_equal(observation, np.clip(np.stack([frame.left, frame.right]), 0, 1))
@@ -351,3 +353,29 @@ def test_an_offset_removes_the_insult_and_a_ramp_grows_it() -> None:
             shifts.append(info["error_raw_deg"] - info["error_deg"])
         _, _, _, _, info = env.step(5)
     assert shifts[0] == 0.0 and all(abs(b) > abs(a) for a, b in itertools.pairwise(shifts))
+
+
+def test_frames_do_not_depend_on_the_process_s_blas_threads() -> None:
+    """The env computes on one BLAS thread, as every job does (OpenBLAS's products give
+    other bits on two), and leaves the process's own count as it found it."""
+    from threadpoolctl import threadpool_info
+
+    def frames(threads: int) -> tuple[list[bytes], list[int]]:
+        with threadpool_limits(limits=threads, user_api="blas"):
+            env = gym.make("vbench/Vergence-v0", levels=1)
+            env.action_space.seed(1)
+            out = [env.reset(seed=2)[0].tobytes()]
+            for _ in range(30):
+                observation, _, _, truncated, _ = env.step(env.action_space.sample())
+                out.append(observation.tobytes())
+                if truncated:
+                    out.append(env.reset()[0].tobytes())
+            counts = [entry["num_threads"] for entry in threadpool_info()
+                      if entry["user_api"] == "blas"]
+        return out, counts
+
+    gym.make("vbench/Vergence-v0", levels=1).reset(seed=0)  # every library loaded first
+    one, counts_one = frames(1)
+    two, counts_two = frames(2)
+    assert one == two
+    assert set(counts_one) == {1} and set(counts_two) == {2}

@@ -18,11 +18,12 @@ require("gymnasium", "gym")
 require("stable_baselines3", "rl")  # looked up, not imported: torch loads in the test
 
 REPO = Path(__file__).resolve().parents[2]
-TIMESTEPS = 200_000
-#: Measured (seed 0), test medians: 100k steps 2.83 deg on one machine and 3.40 on another
-#: (too few to be sure of beating the blind policy: diverging to 0 deg scores 3.21, the
-#: depths spanning 0.5-2 m); 200k steps 2.17; 400k 1.28; the random policy 6.76. The bar
-#: is below the blind policy's, so the policy must use what it sees.
+TIMESTEPS = 300_000
+#: Measured (seed 0), test medians, on the env's one-BLAS-thread frames: 200k steps 2.68
+#: deg, 300k 2.12 (10 min on 2 cores); the random policy 6.76. Diverging to 0 deg (the
+#: blind policy) scores 3.21, the depths spanning 0.5-2 m; the bar is below it, so the
+#: policy must use what it sees. (On the earlier frames: 100k 2.83 and 3.40 on two
+#: machines, 200k 2.17, 400k 1.28.)
 THRESHOLD_DEG = 3.0
 
 
