@@ -3,8 +3,8 @@
     python examples/ppo_vergence.py --out examples/models/ppo_vergence.zip   # 400k steps
     vbench run scenarios/ppo.toml      # scores it beside the correlation baseline
 
-Measured on 2 CPU cores (docs/gym.md): 100k steps reach a test median of 2.8 deg, 400k
-(about 10 minutes) 1.3 deg; the random policy scores 6.7.
+Measured on 2 CPU cores (docs/gym.md): 300k steps reach a test median of 2.1 deg, 400k
+(10-16 minutes) 1.7 deg; the random policy scores 6.8.
 
 The policy is an MLP over both central 128 px windows reduced twice by the Gaussian
 pyramid (2 x 32 x 32); ``scenarios/ppo.toml`` gives the ``policy`` controller the same
