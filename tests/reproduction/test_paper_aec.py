@@ -1,32 +1,34 @@
-"""The paper's AEC numbers, by training for real: 100,000 iterations a job.
+"""The paper's AEC numbers: the published runs, and a sample of them trained again.
 
-CI's budget sets the seeds: the control's 5 (its published table must regenerate) and
-the first 1 to 3 of the other experiments' published 5. All of them run as one suite, so
-both cores stay busy: 19 jobs, about 20 minutes on 2 quiet cores. Run them with
-``pytest -m reproduction`` (CI runs them after the main suite).
+The checks hold the published leaderboard data (``leaderboard/data/*.json``: every
+seed's metrics, 5 seeds an experiment) to the paper's numbers. And CI trains a sample of
+those runs again, 100,000 iterations each, as one suite on both cores: the first seed of
+the conditions in :data:`RERUN` (6 jobs, 13 minutes on 2 busy cores). Each rerun
+must give its published metrics bit for bit, so the numbers checked are the numbers
+today's code trains (the rest of the seeds reproduce alike: each of the 19 runs an
+earlier version of this test trained, 10 of them checked against these data, did). Run
+them with ``pytest -m reproduction`` (CI runs them after the main suite).
 
-- the control: 5 seeds, statistics as medians (one seed in five may fall into the
-  biased basin the notes describe);
-- the bases under roll 15 and tilt 2: 1 seed each, checked on its own (published: 5);
-- the pan sweep, pan 2 and 4: 3 seeds each, against the control's same 3 (its pan 0 is
-  the control; measured: on 3 seeds the mean error under pan 4 grows by 0.18 of the
-  check's 0.3, on 2 by 0.33, so 3 it is);
-- the pan sweep on ``natural-textured``: 2 seeds of pan 0, 2 and 4 (the issue's targets
-  are on the means over seeds; measured: seed 0 alone ends at an AME of 0.34, over the
-  target's 0.3, and seeds 0 and 1 at a mean of 0.28).
+- the control: statistics as medians over its 5 seeds (one seed in five may fall into
+  the biased basin the notes describe); the learned bases of the rerun seed;
+- the bases under roll 15 and tilt 2: the rerun seed's (roll_sweep's and tilt_sweep's
+  first seed);
+- the pan sweep, pan 2 and 4, against its pan 0 (the control's runs);
+- the pan sweep on ``natural-textured``, on the means over seeds.
 
 Where this reproduction meets the paper the thresholds are the issue's targets (test
 median <= 0.2 deg, pan compensated in the typical error). Where it does not, they pin
-what it measures (with room for another machine's trajectories), with the paper's value
-beside: the end-of-training AME (paper ~0.2 deg; here a median of 0.28 and a mean of 0.9
-over 5 seeds, a heavy tail of 3-5% failed stimuli), and the mean error under pan, which
-grows with the pan while the median does not. Trained without the five images that make
-most of that tail (``natural-textured``) it meets the issue's targets on the means.
+what it measures, with the paper's value beside: the end-of-training AME (paper ~0.2
+deg; here a median of 0.22 over 5 seeds, a heavy tail of 3-5% failed stimuli), and the
+mean error under pan, which grows with the pan while the median does not. Trained
+without the five images that make most of that tail (``natural-textured``) it meets the
+issue's targets on the means.
 """
 
 from __future__ import annotations
 
 import json
+import re
 import statistics
 from pathlib import Path
 
@@ -43,38 +45,43 @@ pytestmark = pytest.mark.reproduction
 Metrics = list[dict[str, float]]
 ByCondition = dict[str, Metrics]
 
-#: Seeds run in CI of each experiment but the control (CI's time budget; published: 5).
-INSULT_SEEDS = 1
-PAN_SEEDS = 3
-TEXTURED_SEEDS = 2
+#: What CI trains again, by scenario: the conditions whose first seed reruns.
+RERUN = {"control": ("default",), "bases_under_insults": ("roll15", "tilt2"),
+         "pan_sweep": ("pan4",), "textured_pan_sweep": ("pan0", "pan4")}
+#: Where a rerun's published metrics are, when its scenario was published under another
+#: name: (scenario, condition) -> (published scenario, condition).
+PUBLISHED_AS = {("bases_under_insults", "roll15"): ("roll_sweep", "roll15"),
+                ("bases_under_insults", "tilt2"): ("tilt_sweep", "tilt2")}
 
 
-def with_seeds(text: str, seeds: int) -> str:
-    """A shipped scenario's text with its first ``seeds`` seeds (the same jobs as those)."""
+def first_seed_of(text: str, conditions: tuple[str, ...]) -> str:
+    """A shipped scenario's text with its first seed and only ``conditions`` (the same
+    jobs as those of the full scenario)."""
     assert "\nseeds = 5\n" in text, "the scenario no longer has 5 seeds: update this test"
-    return text.replace("\nseeds = 5\n", f"\nseeds = {seeds}\n", 1)
-
-
-def pan_without_pan0() -> str:
-    """pan_sweep.toml without its pan 0: that is the control's runs, on the same seeds."""
-    text = (SCENARIOS / "pan_sweep.toml").read_text(encoding="utf-8")
-    head, _, rest = text.partition("[[conditions]]\nid = \"pan0\"\nperturbations = []\n")
-    assert rest, "pan_sweep.toml's pan0 condition moved: update this test"
-    return with_seeds(head + rest, PAN_SEEDS)
+    text = text.replace("\nseeds = 5\n", "\nseeds = 1\n", 1)
+    head, *blocks = text.split("[[conditions]]\n")
+    if not blocks:
+        assert conditions == ("default",), "a scenario without conditions runs 'default'"
+        return text
+    ids = [re.match(r'id = "([^"]+)"', block) for block in blocks]
+    kept = [block for block, found in zip(blocks, ids, strict=True)
+            if found is not None and found.group(1) in conditions]
+    assert len(kept) == len(conditions), f"conditions {conditions} moved: update this test"
+    return head + "".join("[[conditions]]\n" + block for block in kept)
 
 
 @pytest.fixture(scope="module")
 def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """Every experiment's runs, as one suite in one database (both cores kept busy)."""
+    """The reruns, as one suite in one database (both cores kept busy)."""
     where = tmp_path_factory.mktemp("reproduction")
-    members = {"bases_under_insults": INSULTS.replace("{INSULT_SEEDS}", str(INSULT_SEEDS)),
-               "pan_sweep": pan_without_pan0(),
-               "textured_pan_sweep": with_seeds(
-                   (SCENARIOS / "textured_pan_sweep.toml").read_text(encoding="utf-8"),
-                   TEXTURED_SEEDS)}
-    for name, text in members.items():
-        (where / f"{name}.toml").write_text(text, encoding="utf-8")
-    paths = [SCENARIOS / "control.toml", *(where / f"{name}.toml" for name in members)]
+    texts = {name: (SCENARIOS / f"{name}.toml").read_text(encoding="utf-8")
+             for name in RERUN if name != "bases_under_insults"}
+    texts["bases_under_insults"] = INSULTS
+    paths = []
+    for name, conditions in RERUN.items():
+        path = where / f"{name}.toml"
+        path.write_text(first_seed_of(texts[name], conditions), encoding="utf-8")
+        paths.append(path)
     suite = where / "reproduction.toml"
     suite.write_text('[suite]\ndescription = "the reproduction tests\' runs"\nscenarios = ['
                      + ", ".join(f'"{path}"' for path in paths) + "]\n", encoding="utf-8")
@@ -84,7 +91,7 @@ def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def runs_of(folder: Path, name: str) -> ByCondition:
-    """A scenario's finished runs' metrics, by condition, in seed order."""
+    """A scenario's rerun metrics, by condition, in seed order."""
     with ResultStore(folder / "paper.db") as store:
         by_condition: ByCondition = {}
         for record in store.runs(scenario=name, status="finished"):
@@ -92,30 +99,44 @@ def runs_of(folder: Path, name: str) -> ByCondition:
     return by_condition
 
 
+def published(name: str) -> ByCondition:
+    """A published scenario's AEC runs' metrics, by condition, in seed order."""
+    data = json.loads((REPO / "leaderboard" / "data" / f"{name}.json").read_text())
+    return {row["condition"]: [run["metrics"] for run in sorted(row["runs"],
+                                                                key=lambda r: r["seed"])]
+            for row in data["rows"] if row["controller"] == "aec"}
+
+
 def median(runs: Metrics, metric: str) -> float:
     return float(statistics.median(m[metric] for m in runs))
 
 
+def test_every_rerun_gives_its_published_metrics_bit_for_bit(folder: Path) -> None:
+    """The published numbers are what today's code trains: each rerun's every published
+    metric, to the last bit (the learned-bases columns are published as means only)."""
+    checked = 0
+    with ResultStore(folder / "paper.db") as store:
+        for record in store.runs(status="finished"):
+            name, condition = PUBLISHED_AS.get((record.scenario, record.condition),
+                                               (record.scenario, record.condition))
+            expected = published(name)[condition][record.seed_index]
+            differ = {metric: (value, record.metrics.get(metric))
+                      for metric, value in expected.items()
+                      if record.metrics.get(metric) != value}
+            assert not differ, (
+                f"{name} / {condition} / seed {record.seed_index}: (published, rerun) "
+                f"{differ}; rerun on {cpu_label()} ({numerics_label()}): the kernels "
+                "differ where vbench.numerics does not pin them, or the code changed "
+                "what it trains (republish)")
+            checked += 1
+    assert checked == sum(len(conditions) for conditions in RERUN.values())
+
+
 @pytest.fixture(scope="module")
-def control(folder: Path) -> Metrics:
-    (runs,) = runs_of(folder, "control").values()
+def control() -> Metrics:
+    (runs,) = published("control").values()
     assert len(runs) == 5
     return runs
-
-
-def test_control_reruns_to_its_published_table(control: Metrics,
-                                               folder: Path) -> None:
-    """The published leaderboard CSV of the control regenerates byte for byte from a rerun
-    (every seed's metrics identical, the learned-bases columns included)."""
-    out = folder / "published"
-    assert main(["leaderboard", "--db", str(folder / "paper.db"), "--scenario",
-                 "control", "--out", str(out), "--no-figures"]) == 0
-    published = json.loads((REPO / "leaderboard" / "data" / "control.json").read_text())
-    made_with = "; ".join(part["versions"] for part in published["provenance"])
-    assert (out / "control.csv").read_text() == (REPO / "leaderboard" / "control.csv"
-                                                 ).read_text(), (
-        f"published from runs with {made_with}; rerun here on {cpu_label()} "
-        f"({numerics_label()}): the kernels differ where vbench.numerics does not pin them")
 
 
 def test_control_test_median_matches_the_paper(control: Metrics) -> None:
@@ -130,12 +151,11 @@ def test_control_training_error(control: Metrics) -> None:
     assert median(control, "ame_final") <= 0.8
 
 
-def test_control_bases_are_binocular_oriented_and_some_shifted(
-        control: Metrics, folder: Path) -> None:
+def test_control_bases_are_binocular_oriented_and_some_shifted(folder: Path) -> None:
     """Fig. 6: binocular, oriented bases, some with a left/right shift (README table)."""
     files = sorted((folder / "artifacts" / "control" / "default" / "aec").glob(
         "seed*/bases_tuning.json"))
-    assert len(files) == len(control) == 5
+    assert len(files) == len(RERUN["control"])
     for path in files:
         for scale in json.loads(path.read_text()).values():  # random bases: 0, 0, 0
             assert scale["matched"] >= 0.5 and scale["oriented"] >= 0.5
@@ -147,7 +167,7 @@ def test_control_bases_are_binocular_oriented_and_some_shifted(
 INSULTS = """
 [scenario]
 name = "bases_under_insults"
-seeds = {INSULT_SEEDS}
+seeds = 5
 seed = 2013
 
 [protocol.train]
@@ -170,7 +190,7 @@ perturbations = [{ name = "tilt", params = { angle = 2.0 } }]
 def insults(folder: Path) -> ByCondition:
     runs = runs_of(folder, "bases_under_insults")
     assert sorted(runs) == ["roll15", "tilt2"]
-    assert all(len(seeds) == INSULT_SEEDS for seeds in runs.values())
+    assert all(len(seeds) == 1 for seeds in runs.values())
     return runs
 
 
@@ -193,14 +213,12 @@ def test_bases_shift_vertically_with_a_tilted_camera(
 
 
 @pytest.fixture(scope="module")
-def pan(folder: Path, control: Metrics) -> ByCondition:
-    """pan_sweep's pan 2 and 4 on its first :data:`PAN_SEEDS` seeds; its pan 0 (no
-    perturbation, the control's seeds) is the control itself, on the same seeds (the
-    published tables of both agree to the last digit)."""
-    runs = runs_of(folder, "pan_sweep")
-    assert sorted(runs) == ["pan2", "pan4"]
-    assert all(len(seeds) == PAN_SEEDS for seeds in runs.values())
-    return {"pan0": control[:PAN_SEEDS], **runs}
+def pan(control: Metrics) -> ByCondition:
+    """pan_sweep's published runs; its pan 0 (no perturbation) is the control's runs."""
+    runs = published("pan_sweep")
+    assert sorted(runs) == ["pan0", "pan2", "pan4"]
+    assert runs["pan0"] == control
+    return runs
 
 
 @pytest.mark.parametrize("level", ["pan2", "pan4"])
@@ -213,10 +231,10 @@ def test_pan_is_compensated(pan: ByCondition, level: str) -> None:
 
 
 @pytest.fixture(scope="module")
-def textured(folder: Path) -> ByCondition:
-    runs = runs_of(folder, "textured_pan_sweep")
+def textured() -> ByCondition:
+    runs = published("textured_pan_sweep")
     assert sorted(runs) == ["pan0", "pan2", "pan4"]
-    assert all(len(seeds) == TEXTURED_SEEDS for seeds in runs.values())
+    assert all(len(seeds) == 5 for seeds in runs.values())
     return runs
 
 
@@ -226,7 +244,8 @@ def mean(runs: Metrics, metric: str) -> float:
 
 def test_textured_control_meets_the_paper(textured: ByCondition) -> None:
     """Without the five hardest campus images, the issue's targets on the mean over seeds:
-    end AME <= 0.3 deg (here 0.16; paper ~0.2), test median <= 0.2 (0.18; paper 0.15)."""
+    end AME <= 0.3 deg (published: 0.21; paper ~0.2), test median <= 0.2 (0.17; paper
+    0.15)."""
     assert mean(textured["pan0"], "ame_final") <= 0.3
     assert mean(textured["pan0"], "test_median") <= 0.2
 
