@@ -68,7 +68,9 @@ def _wait_for_second_job(watcher: Watcher, run: Any, log: Any) -> None:
 
 def test_the_sim_killed_mid_run_fails_the_job_naming_the_topic(sim: HeadSim,
                                                                tmp_path: Path) -> None:
-    scenario = write_scenario(tmp_path, _scenario("ros2_killed", sim))
+    # 300 test iterations a job (several seconds): the second job's node must still be
+    # there once discovery shows it (with 40, a run on a busy machine ended first)
+    scenario = write_scenario(tmp_path, _scenario("ros2_killed", sim, iterations=300))
     db = tmp_path / "r.db"
     started = processes(tmp_path / "logs")
     watcher = Watcher(sim.domain_id)

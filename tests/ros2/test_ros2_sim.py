@@ -17,6 +17,7 @@ from ros2_rig import HeadSim, Watcher, processes
 
 from vbench_ros2.backend import Ros2Backend
 from vbench_ros2.params import Ros2Params
+from vbench_ros2.sim import JOINT_STATES, LEFT_TOPIC, RIGHT_TOPIC
 
 
 def test_the_sim_publishes_the_head_and_stops_with_its_process_group(sim: HeadSim) -> None:
@@ -60,7 +61,10 @@ def test_a_second_sim_on_the_same_domain_is_refused_and_the_first_serves_on(
         assert second.wait(20) == 1
         log = started.log("second")
         assert f"another head already runs on ROS domain {sim.domain_id}" in log, log
-        assert "/joint_states (1 publisher)" in log and "Traceback" not in log
+        # the topics found taken so far are named: which come first is discovery's order
+        assert any(f"{topic} (1 publisher)" in log
+                   for topic in (JOINT_STATES, LEFT_TOPIC, RIGHT_TOPIC)), log
+        assert "Traceback" not in log
     finally:
         started.close()
     backend = Ros2Backend(Ros2Params(**sim.params()))
