@@ -27,6 +27,7 @@ issue's targets on the means.
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 import statistics
@@ -74,13 +75,12 @@ def first_seed_of(text: str, conditions: tuple[str, ...]) -> str:
 def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The reruns, as one suite in one database (both cores kept busy)."""
     where = tmp_path_factory.mktemp("reproduction")
-    texts = {name: (SCENARIOS / f"{name}.toml").read_text(encoding="utf-8")
-             for name in RERUN if name != "bases_under_insults"}
-    texts["bases_under_insults"] = INSULTS
     paths = []
     for name, conditions in RERUN.items():
+        text = INSULTS if name == "bases_under_insults" else (
+            SCENARIOS / f"{name}.toml").read_text(encoding="utf-8")
         path = where / f"{name}.toml"
-        path.write_text(first_seed_of(texts[name], conditions), encoding="utf-8")
+        path.write_text(first_seed_of(text, conditions), encoding="utf-8")
         paths.append(path)
     suite = where / "reproduction.toml"
     suite.write_text('[suite]\ndescription = "the reproduction tests\' runs"\nscenarios = ['
@@ -99,6 +99,7 @@ def runs_of(folder: Path, name: str) -> ByCondition:
     return by_condition
 
 
+@functools.cache
 def published(name: str) -> ByCondition:
     """A published scenario's AEC runs' metrics, by condition, in seed order."""
     data = json.loads((REPO / "leaderboard" / "data" / f"{name}.json").read_text())

@@ -10,36 +10,19 @@ twice as fast as two.)
 
 from __future__ import annotations
 
-from types import TracebackType
+from contextlib import AbstractContextManager
 from typing import Any
 
-_libraries: list[Any] | None = None
+_blas: Any = None
 
 
-def _blas_libraries() -> list[Any]:
-    """The BLAS libraries loaded in this process, found once (a scan takes ~15 ms)."""
-    global _libraries
-    if _libraries is None:
+def one_blas_thread() -> AbstractContextManager[Any]:
+    """threadpoolctl's limiter to one BLAS thread, on the BLAS libraries loaded at the
+    first call (found once: a scan takes ~15 ms, a step ~0.5 ms)."""
+    global _blas
+    if _blas is None:
         from threadpoolctl import ThreadpoolController
 
-        _libraries = list(ThreadpoolController().select(user_api="blas").lib_controllers)
-    return _libraries
-
-
-class OneBlasThread:
-    """A context (not to be nested): BLAS on one thread inside, the process's count after."""
-
-    def __init__(self) -> None:
-        self._saved: list[int] = []
-
-    def __enter__(self) -> OneBlasThread:
-        libraries = _blas_libraries()
-        self._saved = [int(library.num_threads) for library in libraries]
-        for library in libraries:
-            library.set_num_threads(1)
-        return self
-
-    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None,
-                 trace: TracebackType | None) -> None:
-        for library, threads in zip(_blas_libraries(), self._saved, strict=True):
-            library.set_num_threads(threads)
+        _blas = ThreadpoolController().select(user_api="blas")
+    limiter: AbstractContextManager[Any] = _blas.limit(limits=1)
+    return limiter

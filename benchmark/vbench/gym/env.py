@@ -33,7 +33,7 @@ from vbench._engine.stimuli import StimulusStream
 from vbench._host.plugins import Registry, default_registry
 from vbench._host.textures import load_texture_set
 from vbench.api import PAPER_ACTIONS_DEG, StereoFrame, TextureSet
-from vbench.gym.blas import OneBlasThread
+from vbench.gym.blas import one_blas_thread
 from vbench.gym.condition import PLACEHOLDER, resolve_condition
 from vbench.gym.rewards import IntrinsicConfig, IntrinsicReward, RewardKind
 from vbench.observation_layout import Layout, LayoutKind, Observation
@@ -100,7 +100,6 @@ class VergenceEnv(gym.Env[Observation, Any]):
         self._clip_warned = False
         self._frame: StereoFrame | None = None
         self._done = True
-        self._one_blas_thread = OneBlasThread()
 
     # --- the job's components and stimuli ------------------------------------------------
 
@@ -128,7 +127,7 @@ class VergenceEnv(gym.Env[Observation, Any]):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[Observation, dict[str, Any]]:
         """Start an episode on the next stimulus; ``seed=i``: on the first of job ``i``'s."""
-        with self._one_blas_thread:
+        with one_blas_thread():
             return self._reset(seed, options)
 
     def _reset(self, seed: int | None, options: dict[str, Any] | None
@@ -148,7 +147,7 @@ class VergenceEnv(gym.Env[Observation, Any]):
 
     def step(self, action: Any) -> tuple[Observation, SupportsFloat, bool, bool,
                                          dict[str, Any]]:
-        with self._one_blas_thread:
+        with one_blas_thread():
             return self._step_once(action)
 
     def _step_once(self, action: Any) -> tuple[Observation, SupportsFloat, bool, bool,
