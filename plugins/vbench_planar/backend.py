@@ -143,16 +143,19 @@ class PlanarBackend(SimulatedHeadBackend[PlanarParams]):
             d = self._depth
             # R K^-1, row by row; then P^-1 = [[1/step, 0, -(offset - eye_x)/(step d)],
             # [0, 1/step, -offset/(step d)], [0, 0, 1/d]] on the left
-            r0 = (c / f, 0.0, -c * cx / f + s)
-            r1 = (0.0, 1.0 / f, -cy / f)
-            r2 = (-s / f, 0.0, s * cx / f + c)
+            # (written out in scalars: this runs for each eye at every step)
+            r00, r02 = c / f, -c * cx / f + s
+            r11, r12 = 1.0 / f, -cy / f
+            r20, r22 = -s / f, s * cx / f + c
             a0, a1 = -(offset - eye_x) / d, -offset / d
-            entries = (*((r0[k] + a0 * r2[k]) / step for k in range(3)),
-                       *((r1[k] + a1 * r2[k]) / step for k in range(3)),
-                       *(r2[k] / d for k in range(3)))
-            last = entries[8]  # normalised in floats: each step the eyes move, so per render
-            inverse = np.array([value / last for value in entries]).reshape(3, 3)
-            separable = bool(inverse[0, 1] == 0.0 and inverse[2, 1] == 0.0)
+            last = r22 / d  # normalised in floats: each step the eyes move, so per render
+            top = ((r00 + a0 * r20) / step / last, (0.0 + a0 * 0.0) / step / last,
+                   (r02 + a0 * r22) / step / last)
+            middle = ((0.0 + a1 * r20) / step / last, (r11 + a1 * 0.0) / step / last,
+                      (r12 + a1 * r22) / step / last)
+            bottom = (r20 / d / last, 0.0 / d / last, last / last)
+            inverse = np.array((top, middle, bottom))
+            separable = top[1] == 0.0 and bottom[1] == 0.0
             cached = (inverse, separable)
             self._image_to_texel[eye] = cached
         return cached
