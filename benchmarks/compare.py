@@ -47,16 +47,21 @@ name = "aec"
 """
 #: One controller's training loop on planar, as the protocol steps it (render the window
 #: in both eyes, the right one through the insult; act and learn; move the eyes; a new
-#: stimulus every 10 steps), through the registry: the same code runs on both versions.
+#: stimulus every 10 steps), through the registry: the same code runs on both versions
+#: (it imports the host's modules from either layout).
 ITERATION = """
 import itertools, sys, time
 import vbench
 import numpy as np
 from threadpoolctl import threadpool_limits
 from vbench.api import ControllerContext, PerturbationContext
-from vbench._host.plugins import default_registry
 from vbench.testing import Viewer
-from vbench._host.textures import load_texture_set
+try:  # the layout since the shape redesign
+    from vbench._host.plugins import default_registry
+    from vbench._host.textures import load_texture_set
+except ImportError:  # before it (8ade34d)
+    from vbench.plugins import default_registry
+    from vbench.textures import load_texture_set
 from vbench_planar import PlanarBackend
 
 name, insult, warmup, steps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
