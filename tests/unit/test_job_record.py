@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import sqlite3
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -93,3 +94,23 @@ def test_a_store_knows_its_key_version(tmp_path: Path, registry: Registry) -> No
         connection.execute("INSERT INTO meta VALUES ('key_version', '7')")
     with pytest.raises(Exception, match="keyed at version 7"):
         ResultStore(db)
+
+
+@pytest.mark.parametrize("version", [1, 2])
+def test_a_parameter_added_later_keys_a_job_only_when_set(registry: Registry,
+                                                          version: int) -> None:
+    """Blur's ``support`` came after runs were stored: at its default (3 sigma, what those
+    runs had) a job keeps its key; set otherwise, it is another job, and it reads back."""
+    from vbench._engine.jobs import keyed_params
+    from vbench_perturbations import BlurParams
+
+    assert keyed_params(BlurParams(sigma=4.0)) == {"sigma": 4.0}
+    assert keyed_params(BlurParams(sigma=4.0, support=2.0)) == {"sigma": 4.0, "support": 2.0}
+    base = load_scenario(shipped("blur_sweep.toml"), registry).jobs(version)[0]
+    assert base.perturbations and base.perturbations[0].name == "blur"
+    insult = base.perturbations[0]
+    for support, same in ((3.0, True), (2.0, False)):
+        params = insult.params.model_copy(update={"support": support})
+        job = replace(base, perturbations=(replace(insult, params=params),))
+        assert (job.key == base.key) is same
+        assert decode_job(job.canonical()).key == job.key

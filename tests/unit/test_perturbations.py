@@ -137,27 +137,43 @@ def test_chained_and_combined_rotations_move_the_target_as_the_centre_ray(
     assert abs(target - nominal) > 1.0
 
 
-@pytest.mark.parametrize("sigma", [1.0, 4.0, 16.0])
-def test_blur_kernel_is_a_normalised_gaussian_of_size_2_ceil_3_sigma_plus_1(sigma: float) -> None:
-    kernel = gaussian_kernel(sigma)
-    assert kernel.size == 2 * math.ceil(3 * sigma) + 1
+@pytest.mark.parametrize(("sigma", "support"), [(1.0, 3.0), (4.0, 3.0), (16.0, 3.0),
+                                                (4.0, 2.0), (4.0, 1.5)])
+def test_blur_kernel_is_a_normalised_gaussian_of_size_2_ceil_k_sigma_plus_1(
+        sigma: float, support: float) -> None:
+    kernel = gaussian_kernel(sigma, support)
+    assert kernel.size == 2 * math.ceil(support * sigma) + 1
     assert kernel.sum() == pytest.approx(1.0)
     x = np.arange(kernel.size) - kernel.size // 2
     np.testing.assert_allclose(kernel / kernel.max(), np.exp(-x ** 2 / (2 * sigma ** 2)))
 
 
-@pytest.mark.parametrize("sigma", [1.0, 4.0])
-def test_blur_equals_a_direct_2d_filter(sigma: float) -> None:
+@pytest.mark.parametrize(("sigma", "support"), [(1.0, 3.0), (4.0, 3.0), (4.0, 2.0)])
+def test_blur_equals_a_direct_2d_filter(sigma: float, support: float) -> None:
     rng = np.random.default_rng(3)
-    blur = GaussianBlur(sigma)
+    blur = GaussianBlur(sigma, support)
     box = Box(40, 30, 50, 40)
     source = blur.source_box(box)
     image = rng.random(source.shape).astype(np.float32)
-    kernel_1d = gaussian_kernel(sigma)
+    kernel_1d = gaussian_kernel(sigma, support)
     kernel_2d = np.outer(kernel_1d, kernel_1d)  # fspecial('gaussian', S, sigma)
     expected = ndimage.correlate(image.astype(np.float64), kernel_2d, mode="constant")
     r = blur.radius
     np.testing.assert_allclose(blur.apply(image, source, box), expected[r:-r, r:-r], atol=1e-5)
+
+
+def test_a_shorter_support_truncates_the_blur_and_keeps_the_default_bits() -> None:
+    rng = np.random.default_rng(4)
+    image = rng.random((120, 120)).astype(np.float32)
+    box = Box(30, 30, 40, 40)
+
+    def blurred(blur: GaussianBlur) -> np.ndarray:
+        source = blur.source_box(box)
+        return blur.apply(source.crop(image, source), source, box)
+    assert np.array_equal(blurred(GaussianBlur(4.0)), blurred(GaussianBlur(4.0, 3.0)))
+    short = GaussianBlur(4.0, 2.0)
+    assert short.radius == 8 and short.source_box(box) == box.expand(8)
+    assert not np.allclose(blurred(short), blurred(GaussianBlur(4.0)), atol=1e-4)
 
 
 def test_cubic_warp_with_identity_reproduces_the_image() -> None:

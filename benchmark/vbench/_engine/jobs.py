@@ -19,7 +19,7 @@ from vbench._engine.job_record import canonical_json as canonical_json
 from vbench._engine.job_record import digest as digest
 from vbench._engine.schedules import InsultSchedule
 from vbench._engine.schema import ProtocolConfig
-from vbench.api import Params
+from vbench.api import AddedLater, Params
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,18 @@ class Configured:
     params: Params
 
     def canonical(self) -> dict[str, Any]:
-        return {"name": self.name, "params": self.params.model_dump(mode="json")}
+        return {"name": self.name, "params": keyed_params(self.params)}
+
+
+def keyed_params(params: Params) -> dict[str, Any]:
+    """What a job's key holds of ``params``: every field, but a field marked
+    :class:`vbench.api.AddedLater` only when it differs from its default."""
+    dump: dict[str, Any] = params.model_dump(mode="json")
+    for name, info in type(params).model_fields.items():
+        if (any(isinstance(item, AddedLater) for item in info.metadata)
+                and getattr(params, name) == info.get_default(call_default_factory=True)):
+            del dump[name]
+    return dump
 
 
 @dataclass(frozen=True)

@@ -45,7 +45,7 @@ from vbench.api.executor import (
     RunnableJob,
 )
 from vbench.api.frames import Eye, GazeHit, StereoFrame, Texture, TextureSet
-from vbench.api.params import NoParams, Params, StartsFrom
+from vbench.api.params import AddedLater, NoParams, Params, StartsFrom
 from vbench.api.registrar import (
     BackendRegistrar,
     ControllerRegistrar,
@@ -62,6 +62,7 @@ __all__ = [
     "COMMAND_PROBE",
     "PAPER_ACTIONS_DEG",
     "THREAD_VARIABLES",
+    "AddedLater",
     "Backend",
     "BackendContext",
     "BackendRegistrar",

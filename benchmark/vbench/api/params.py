@@ -1,4 +1,5 @@
-"""A component's parameters: the base model, and the mark of a file it starts from."""
+"""A component's parameters: the base model, the mark of a file it starts from, and the
+mark of a parameter added after runs were stored."""
 
 from __future__ import annotations
 
@@ -32,4 +33,13 @@ class StartsFrom:
     path stands for the seed index), hands the component the path with ``{seed}``
     expanded, and sets the field to None when it rebuilds a finished run to load the
     run's own stored state instead: the component simply loads what the field names.
+    """
+
+
+@dataclass(frozen=True)
+class AddedLater:
+    """Marks a :class:`Params` field added after runs were stored, as
+    ``Annotated[float, AddedLater()] = Field(old_behaviour, ...)``: a job's key holds the
+    field only when it differs from its default, so the runs stored before it keep their
+    keys (and resume). Its default must be the behaviour those runs had.
     """
