@@ -1,0 +1,40 @@
+"""The AEC sensitivity study, shortened (--set over every file): every variant and
+condition of its four scenarios runs from the suite, and the leaderboard tables them.
+The study's own runs (300 jobs of 100,000 iterations) stay out of CI."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from support import SCENARIOS
+
+SHORT = ("--set", "scenario.seeds=1", "--set", "protocol.train.iterations=200",
+         "--set", "protocol.test.iterations=50")
+CONDITIONS = {"clean", "tilt2", "blur4", "blur4-support2", "roll5", "pan2"}
+VARIANTS = {"aec-default", "aec-basis0.01", "aec-basis0.1", "aec-basis0.5", "aec-rates0.05",
+            "aec-actor0.05", "aec-gram-exact"}
+
+
+@pytest.mark.slow
+def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> None:
+    run = subprocess.run([sys.executable, "-m", "vbench", "run",
+                          str(SCENARIOS / "aec_sensitivity_study.toml"), *SHORT, "--jobs", "2",
+                          "--no-progress"], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=1200)
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert "60 finished, 0 failed, 0 skipped (already finished) in 4 scenarios" in run.stderr
+    board = subprocess.run([sys.executable, "-m", "vbench", "leaderboard", "--out", "board",
+                            "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
+                           timeout=600)
+    assert board.returncode == 0, board.stderr
+    with (tmp_path / "board" / "aec_sensitivity.csv").open() as table:
+        rows = list(csv.DictReader(table))
+    assert {(row["condition"], row["controller"]) for row in rows} == {
+        (condition, variant) for condition in CONDITIONS for variant in VARIANTS}
+    for setup in ("reset", "surround", "textures"):
+        with (tmp_path / "board" / f"aec_sensitivity_{setup}.csv").open() as table:
+            assert {row["condition"] for row in csv.DictReader(table)} == CONDITIONS
