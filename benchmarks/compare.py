@@ -15,6 +15,8 @@ Measured, each in a fresh process:
 
 - per training iteration of each controller on planar (clean, and the AEC under tilt
   and blur): the loop the protocol runs, after a warm-up, best of 3 chunks;
+- per training iteration as a job pays it (the issue's measure): the CPU time between a
+  500- and a 4,500-iteration ``vbench run`` of each controller, over the 4,000 between;
 - a job's fixed cost: ``vbench run`` of a 200-iteration AEC job (its 1,000-iteration test
   included);
 - ``vbench --help``.
@@ -43,8 +45,10 @@ seed = 2013
 train = "natural"
 test = "natural-holdout"
 [[controllers]]
-name = "aec"
+name = "{controller}"
 """
+#: The training lengths of the marginal measure: (long - short) iterations apart.
+MARGINAL_ITERATIONS = (500, 4500)
 #: One controller's training loop on planar, as the protocol steps it (render the window
 #: in both eyes, the right one through the insult; act and learn; move the eyes; a new
 #: stimulus every 10 steps), through the registry: the same code runs on both versions
@@ -143,19 +147,33 @@ def per_iteration_us(version: Version, case: str, folder: Path) -> float:
     return float(done.stdout.strip().splitlines()[-1])
 
 
-def job_cpu_s(version: Version, folder: Path) -> float:
+def job_cpu_s(version: Version, folder: Path, controller: str = "aec",
+              iterations: int = 200, *extra: str) -> float:
+    """CPU seconds of ``vbench run`` of one job of ``controller`` (a fresh process)."""
     scenario = folder / "speed.toml"
-    scenario.write_text(SCENARIO)
+    scenario.write_text(SCENARIO.format(controller=controller))
     db = folder / "job.db"
     db.unlink(missing_ok=True)
     return version.vbench("run", str(scenario), "--db", str(db), "--jobs", "1",
-                          "--no-progress", "--set", "protocol.train.iterations=200",
-                          cwd=folder)
+                          "--no-progress", "--set", f"protocol.train.iterations={iterations}",
+                          *extra, cwd=folder)
+
+
+def marginal_us(version: Version, folder: Path, controller: str) -> float:
+    """A training iteration's cost as a whole job pays it, recording included: the CPU
+    time between a short and a long ``vbench run`` over their difference in iterations."""
+    short, long = MARGINAL_ITERATIONS
+    test = ("--set", "protocol.test.iterations=100")
+    times = [job_cpu_s(version, folder, controller, n, *test) for n in (short, long)]
+    return (times[1] - times[0]) / (long - short) * 1e6
 
 
 def measure(version: Version, folder: Path) -> dict[str, float]:
     out = {f"{case} (us/iteration)": per_iteration_us(version, case, folder)
            for case in ITERATION_CASES}
+    for controller in ("aec", "correlation", "phase", "zdf"):
+        out[f"{controller}, marginal in a job (us/iteration)"] = marginal_us(version, folder,
+                                                                              controller)
     out["200-iteration AEC job (CPU s)"] = job_cpu_s(version, folder)
     out["vbench --help (CPU s)"] = version.vbench("--help", cwd=folder)
     return out

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from abc import abstractmethod
+from collections import Counter
 from typing import ClassVar, Generic, Self, TypeVar
 
 import numpy as np
@@ -36,6 +37,8 @@ from vbench_headmodel.simulated import SimulatedHeadParams, simulated_head
 
 #: The surface name of the stimulus plane (a scene's objects are ``scene.objects.<i>``).
 STIMULUS = "stimulus"
+#: What a line of sight that meets no surface shows (the gray beyond the stimulus).
+SURROUND = "surround"
 
 P = TypeVar("P", bound=SimulatedHeadParams)
 
@@ -89,9 +92,28 @@ class SimulatedHeadBackend(Backend, Generic[P]):
     def _render_inside(self, eye: Eye, box: Box) -> np.ndarray:
         """The float32 pixels of ``box``, a box inside the sensor."""
 
+    @abstractmethod
+    def eye_pose(self, eye: Eye) -> tuple[np.ndarray, np.ndarray]:
+        """The eye camera's camera-to-world rotation (x right, y down, z along the optical
+        axis) and its centre, at the current vergence."""
+
     def _cast_gaze(self) -> GazeHit:
         """The first surface the cyclopean gaze ray meets (backends that show scenes)."""
         raise ComponentError(f"{self.name}: shows no scene")
+
+    def _first_surfaces(self, origin: np.ndarray, directions: np.ndarray) -> list[str]:
+        """The surface each ray (from ``origin``, rows of ``directions``) meets first,
+        :data:`SURROUND` for none. Without a scene: the stimulus plane, a square of side
+        ``plane_size_m`` at z = depth; a backend that shows scenes overrides this."""
+        if self.params.scene is not None:
+            raise ComponentError(f"{self.name}: cannot trace the lines of sight of a scene")
+        half = self.params.plane_size_m / 2.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            along = (self._depth - origin[2]) / directions[:, 2]
+        points = origin + along[:, None] * directions
+        inside = ((along > 0.0) & (np.abs(points[:, 0]) <= half)
+                  & (np.abs(points[:, 1]) <= half))
+        return [STIMULUS if hit else SURROUND for hit in inside]
 
     def _release(self) -> None:
         """Free the simulator (once, on the first :meth:`close`)."""
@@ -168,6 +190,27 @@ class SimulatedHeadBackend(Backend, Generic[P]):
     def placements(self) -> tuple[tuple[float, float, float], ...]:
         """Where the scene's objects stand for the current stimulus (head frame, m)."""
         return self._placements
+
+    # --- what the eyes see ----------------------------------------------------------
+
+    def surface_shares(self, eye: Eye, box: Box, step: int = 4) -> dict[str, float]:
+        """Per surface, the share of ``box``'s sampled pixels (one in ``step`` each way,
+        their centres) whose line of sight from ``eye`` meets it first."""
+        self._check_open()
+        if not self._has_stimulus():
+            raise ComponentError(f"{self.name}: surface_shares called before set_stimulus")
+        if step < 1:
+            raise ValueError(f"step must be at least 1, got {step}")
+        rotation, centre = self.eye_pose(eye)
+        f, cx, cy = self.camera.focal_px, self.camera.cx, self.camera.cy
+        xs, ys = np.meshgrid(np.arange(box.x0, box.x1, step, dtype=float),
+                             np.arange(box.y0, box.y1, step, dtype=float))
+        rays = np.stack([(xs.ravel() - cx) / f, (ys.ravel() - cy) / f,
+                         np.ones(xs.size)], axis=1) @ rotation.T
+        rays /= np.linalg.norm(rays, axis=1, keepdims=True)
+        names = self._first_surfaces(np.asarray(centre, dtype=float), rays)
+        counts = Counter(names)
+        return {name: counts[name] / len(names) for name in sorted(counts)}
 
     # --- rendering and lifetime ----------------------------------------------------
 

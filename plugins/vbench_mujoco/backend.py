@@ -54,7 +54,7 @@ from pydantic import Field
 
 from vbench.api import Box, ComponentError, Eye, GazeHit, Texture, TextureResolver, no_texture_sets
 from vbench_headmodel import CAMERAS, HeadModel, to_mjcf
-from vbench_headmodel.backend import STIMULUS, SimulatedHeadBackend
+from vbench_headmodel.backend import STIMULUS, SURROUND, SimulatedHeadBackend
 from vbench_headmodel.scene import PLANE_HALF_THICKNESS_M, object_mesh
 from vbench_headmodel.simulated import SimulatedHeadParams
 from vbench_mujoco import gl
@@ -292,6 +292,20 @@ class MujocoBackend(SimulatedHeadBackend[MujocoParams]):
         if distance < 0:
             raise self._no_surface()
         return GazeHit(float(distance), self._surface_of[int(self._ray_geom[0])])
+
+    def _first_surfaces(self, origin: np.ndarray, directions: np.ndarray) -> list[str]:
+        """``mj_ray`` along each direction at the surfaces' primitives (as the gaze ray)."""
+        if self.params.scene is None:
+            return super()._first_surfaces(origin, directions)
+        if not self._posed:
+            self._pose()
+        mj, names = self._mj, []
+        for direction in directions:
+            distance = mj.mj_ray(self._model, self._data, origin, direction, self._ray_groups,
+                                 1, -1, self._ray_geom)
+            names.append(self._surface_of[int(self._ray_geom[0])] if distance >= 0
+                         else SURROUND)
+        return names
 
     def _upload(self, pixels: np.ndarray) -> None:
         model = self._model

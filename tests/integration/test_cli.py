@@ -181,6 +181,47 @@ def test_landscape_probes_stored_controllers(tmp_path: Path,
     assert main(["landscape", "--db", str(tmp_path / "none.db")]) == 2
 
 
+def test_fixation_says_where_stored_controllers_rest_and_what_they_see(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The calibrated correlation rests on the target at every depth, with the plane in
+    view; at 3 m the gray surround fills half its window. The random policy looks at
+    nothing: its run is skipped, saying so."""
+    scenario = write_scenario(tmp_path, """
+        [scenario]
+        name = "rest"
+        seeds = 1
+        [protocol.train]
+        iterations = 50
+        [protocol.test]
+        iterations = 50
+        [[controllers]]
+        name = "correlation"
+        [[controllers]]
+        name = "random"
+        """)
+    db = str(tmp_path / "r.db")
+    assert main(["run", str(scenario), "--db", db]) == 0
+    out = tmp_path / "board"
+    assert main(["fixation", "--db", db, "--offsets", "-2:2:0.25", "--depths", "0.6,3.0",
+                 "--out", str(out)]) == 0
+    printed = capsys.readouterr()
+    assert re.search(r"default / correlation / seed 0: [-+]0\.0\d \(10/10 rest", printed.out)
+    assert "random / seed 0: cannot probe: ValueError: the controller looks at nothing" in (
+        printed.err)
+    rows = list(csv.DictReader(io.StringIO((out / "rest_fixation.csv").read_text())))
+    assert len(rows) == 5 * 2  # held-out textures x depths
+    for row in rows:
+        assert abs(float(row["rest_offset_deg"])) < 0.1
+        assert float(row["rest_distance_m"]) == pytest.approx(float(row["depth_m"]), rel=0.05)
+        assert row["rest_main_surface"] == "stimulus" == row["target_surface"]
+        # its 160 x 32 px window spans 2 * 3 * 80 / 257 = 1.87 m across at 3 m: 1 m of plane
+        expected = "stimulus=1.000" if row["depth_m"] == "0.6" else "stimulus=0.5"
+        assert row["shares_at_rest"].startswith(expected), row
+    assert (out / "rest_fixation.png").stat().st_size > 1000
+    assert main(["fixation", "--db", db, "--depths", "x"]) == 2
+    assert "--depths:" in capsys.readouterr().err
+
+
 def test_a_run_into_a_log_prints_plain_progress_lines(tmp_path: Path) -> None:
     """With stderr redirected (CI, nohup, a file) no bars, but a line per job phase."""
     import subprocess

@@ -148,3 +148,24 @@ def test_closed_form_inverse_homography_matches_numerical_inversion(
             np.testing.assert_allclose(inverse, numeric / numeric[2, 2], rtol=1e-10,
                                        atol=1e-12)
             assert separable
+
+
+def test_the_gaze_follows_the_plane_and_the_surround_shows_beyond_it(natural) -> None:
+    """gaze_hit is the plane at each new depth; the window's surfaces: the plane alone
+    while it fills the view, then the gray surround beyond its 1 m side (at 3 m a 128 px
+    window spans 2 * 3 * 64 / 257 = 1.49 m, of which the plane covers 1 m each way)."""
+    backend = PlanarBackend()
+    window = backend.camera.central_box(128, 128)
+    for depth in (0.5, 1.5):
+        backend.set_stimulus(natural.textures[0], depth)
+        assert backend.gaze_hit().depth_m == depth and backend.gaze_hit().surface == "stimulus"
+        backend.set_vergence(backend.target_vergence_deg())
+        assert backend.surface_shares("left", window) == {"stimulus": 1.0}
+    backend.set_stimulus(natural.textures[0], 3.0)
+    backend.set_vergence(backend.target_vergence_deg())
+    shares = backend.surface_shares("right", window, step=1)
+    span = 2 * 3.0 * 64 / backend.camera.focal_px
+    assert shares["stimulus"] == pytest.approx((1.0 / span) ** 2, abs=0.01)
+    assert shares["surround"] == pytest.approx(1.0 - shares["stimulus"])
+    with pytest.raises(ValueError, match="step"):
+        backend.surface_shares("left", window, step=0)

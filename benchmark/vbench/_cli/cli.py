@@ -33,6 +33,8 @@ COMMANDS = {
                                "Tables over seeds (95% CIs), figures and the site."),
     "landscape": LazyCommand("vbench._cli.commands.landscape_command:landscape",
                              "What stored controllers make of frames at known offsets."),
+    "fixation": LazyCommand("vbench._cli.commands.fixation_command:fixation",
+                            "Where stored controllers rest per stimulus; what they see."),
     "new-plugin": LazyCommand("vbench._cli.commands.new_plugin_command:new_plugin",
                               "Write a pip-installable plugin skeleton with its test."),
     "scenarios": LazyCommand("vbench._cli.commands.scenarios_command:scenarios",

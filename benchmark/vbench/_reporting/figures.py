@@ -16,6 +16,7 @@ import numpy as np
 from vbench._engine.metrics import block_means, stimulus_errors, training_curve
 from vbench._engine.recovery_metrics import PRE_STIMULI, Events, first_stimulus_at, schedule_events
 from vbench._engine.results import ResultStore, RunRow
+from vbench._reporting.fixation import Fixation
 from vbench._reporting.grouping import group_runs, natural_key
 from vbench.api import COMMAND_PROBE
 
@@ -283,6 +284,40 @@ def landscape_figure(curves: Sequence[tuple[str, str, np.ndarray, dict[str, np.n
             axes.set_xlabel("vergence offset from the target (deg)", fontsize=8)
             axes.grid(True, alpha=0.3)
             axes.legend(fontsize=6)
+    figure.suptitle(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+
+
+def fixation_figure(runs: Sequence[tuple[str, Sequence[Fixation]]], path: Path,
+                    title: str) -> None:
+    """Per probe stimulus, against the target's depth: where the controller rests (the
+    distance its optical axes cross) and how much of its window the target's surface
+    fills there; a colour per run."""
+    figure, (where, filled) = plt.subplots(1, 2, figsize=(10.0, 4.0))
+    colours = plt.get_cmap("tab10")
+    for index, (label, found) in enumerate(runs):
+        resting = [item for item in found if item.rests]
+        depths = [item.target_depth_m for item in resting]
+        colour = colours(index % 10)
+        where.scatter(depths, [item.rest_distance_m for item in resting], s=14,
+                      color=colour, alpha=0.7, label=label)
+        filled.scatter(depths, [item.shares_at_rest.get(item.target_surface, 0.0)
+                                for item in resting], s=14, color=colour, alpha=0.7)
+    every = [item.target_depth_m for _, found in runs for item in found]
+    if every:
+        span = [min(every), max(every)]
+        where.plot(span, span, color="grey", lw=0.8, ls="--", label="on the target")
+    where.set_xlabel("target depth (m)")
+    where.set_ylabel("rest: where the eyes' axes cross (m)")
+    where.set_yscale("log")
+    filled.set_xlabel("target depth (m)")
+    filled.set_ylabel("share of the window the target's surface fills, at rest")
+    filled.set_ylim(-0.02, 1.02)
+    for axes in (where, filled):
+        axes.grid(True, alpha=0.3)
+    where.legend(fontsize=6)
     figure.suptitle(title)
     figure.tight_layout()
     figure.savefig(path, dpi=110)

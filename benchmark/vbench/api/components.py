@@ -70,6 +70,13 @@ class Backend(ABC):
         scene; a backend without scenes: the stimulus plane at ``depth_m``)."""
         return GazeHit(self.depth_m, "stimulus")
 
+    def surface_shares(self, eye: Eye, box: Box, step: int = 4) -> Mapping[str, float]:
+        """What fills ``box`` of one eye's image at the eyes' current pose: per surface
+        (named as :class:`GazeHit` names them; ``"surround"`` where a line of sight meets
+        none), the share of the box's pixels, one in ``step`` each way, whose line of sight
+        meets it first. Empty when the backend cannot tell (a robot's camera)."""
+        return {}
+
     def provenance(self) -> Mapping[str, str]:
         """What a run records of what rendered its images (e.g. ``gl_renderer``: software GL
         must show), beside the versions; call after a render."""

@@ -306,3 +306,33 @@ def test_bad_placements_and_textures_fail_at_build_or_stimulus(registry: Registr
             backend.set_stimulus(noise_texture(128), 0.3)
     finally:
         backend.close()
+
+
+def test_the_window_s_surfaces_are_those_its_lines_of_sight_meet(registry: Registry) -> None:
+    """mujoco: a box near enough fills a 96 px window; farther, its front face covers what
+    its outline projects to (0.3 x 0.25 m at 1.2 m: 64 x 53 px), the background the rest.
+    pybullet cannot trace a scene's lines of sight yet, and says so."""
+    texture = noise_texture(256, seed=4)
+    backend = build(registry, "mujoco", scene=scene("box", jitter_m=[0.0, 0.0, 0.0]))
+    try:
+        window = backend.camera.central_box(96, 96)
+        backend.set_stimulus(texture, 0.7)
+        backend.set_vergence(backend.target_vergence_deg())
+        assert backend.surface_shares("left", window) == {"scene.objects.1": 1.0}
+        backend.set_stimulus(texture, 1.3)
+        backend.set_vergence(backend.target_vergence_deg())
+        shares = backend.surface_shares("left", window, step=1)
+        f = backend.camera.focal_px
+        assert shares["scene.objects.1"] == pytest.approx(
+            (f * 0.3 / 1.2) * (f * 0.25 / 1.2) / 96 ** 2, abs=0.03)
+        assert set(shares) == {"scene.objects.0", "scene.objects.1"}
+        assert sum(shares.values()) == pytest.approx(1.0)
+    finally:
+        backend.close()
+    other = build(registry, "pybullet", scene=scene("box"))
+    try:
+        other.set_stimulus(texture, 1.0)
+        with pytest.raises(ComponentError, match="pybullet: cannot trace"):
+            other.surface_shares("left", window)
+    finally:
+        other.close()
