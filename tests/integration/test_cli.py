@@ -184,8 +184,8 @@ def test_landscape_probes_stored_controllers(tmp_path: Path,
 def test_fixation_says_where_stored_controllers_rest_and_what_they_see(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """The calibrated correlation rests on the target at every depth, with the plane in
-    view; at 3 m the gray surround fills half its window. The random policy looks at
-    nothing: its run is skipped, saying so."""
+    view; at 3 m the gray surround fills half its window. One never confident enough to
+    move has no rest; the random policy looks at nothing: its run is skipped, saying so."""
     scenario = write_scenario(tmp_path, """
         [scenario]
         name = "rest"
@@ -197,6 +197,10 @@ def test_fixation_says_where_stored_controllers_rest_and_what_they_see(
         [[controllers]]
         name = "correlation"
         [[controllers]]
+        name = "correlation"
+        label = "still"
+        params = { min_confidence = 1.0 }
+        [[controllers]]
         name = "random"
         """)
     db = str(tmp_path / "r.db")
@@ -205,12 +209,19 @@ def test_fixation_says_where_stored_controllers_rest_and_what_they_see(
     assert main(["fixation", "--db", db, "--offsets", "-2:2:0.25", "--depths", "0.6,3.0",
                  "--out", str(out)]) == 0
     printed = capsys.readouterr()
-    assert re.search(r"default / correlation / seed 0: [-+]0\.0\d \(10/10 rest", printed.out)
+    assert re.search(r"default / correlation / seed 0: [-+]0\.0\d \(10/10 rest: crossing 10;",
+                     printed.out)
+    # never confident enough to move: it holds still anywhere, so it has no rest
+    assert "default / still / seed 0: none (0/10 rest: none 10;" in printed.out
     assert "random / seed 0: cannot probe: ValueError: the controller looks at nothing" in (
         printed.err)
     rows = list(csv.DictReader(io.StringIO((out / "rest_fixation.csv").read_text())))
-    assert len(rows) == 5 * 2  # held-out textures x depths
+    assert len(rows) == 2 * 5 * 2  # controllers x held-out textures x depths
     for row in rows:
+        if row["controller"] == "still":
+            assert row["rest"] == "none" and row["shares_at_rest"] == ""
+            continue
+        assert row["rest"] == "crossing"
         assert abs(float(row["rest_offset_deg"])) < 0.1
         assert float(row["rest_distance_m"]) == pytest.approx(float(row["depth_m"]), rel=0.05)
         assert row["rest_main_surface"] == "stimulus" == row["target_surface"]

@@ -33,7 +33,8 @@ def test_the_shortened_paper_runs_from_one_command(tmp_path: Path) -> None:
     assert board.returncode == 0, board.stderr
     beyond = {path.stem for path in scenario_files([SCENARIOS / "beyond.toml"])}
     published = {p.name for p in (REPO / "leaderboard").glob("*.csv")
-                 if not p.stem.endswith("_landscape") and p.stem != "ppo"  # a model first
+                 if not p.stem.endswith(("_landscape", "_fixation"))  # probes of stored runs
+                 and p.stem != "ppo"  # a model first
                  and p.stem not in beyond}  # fixed schedules: their own suite
     assert published <= {p.name for p in (tmp_path / "board").glob("*.csv")}
     rerun = subprocess.run([sys.executable, "-m", "vbench", "run", str(SCENARIOS / "paper.toml"),

@@ -77,5 +77,5 @@ def test_the_two_suites_name_every_published_scenario(registry: Registry) -> Non
     names = {path.stem for path in scenario_files([SCENARIOS / "paper.toml",
                                                    SCENARIOS / "beyond.toml"])}
     published = {path.stem for path in (SCENARIOS.parent / "leaderboard").glob("*.csv")
-                 if not path.stem.endswith("_landscape")}
+                 if not path.stem.endswith(("_landscape", "_fixation"))}
     assert published - OUTSIDE_THE_SUITE <= names

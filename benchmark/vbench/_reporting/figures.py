@@ -292,26 +292,26 @@ def landscape_figure(curves: Sequence[tuple[str, str, np.ndarray, dict[str, np.n
 
 def fixation_figure(runs: Sequence[tuple[str, Sequence[Fixation]]], path: Path,
                     title: str) -> None:
-    """Per probe stimulus, against the target's depth: where the controller rests (the
-    distance its optical axes cross) and how much of its window the target's surface
-    fills there; a colour per run."""
+    """Per probe stimulus: the vergence where the controller rests against the target's
+    (on the diagonal: it fixates the target), and how much of its window the target's
+    surface fills there, against the target's depth; a colour per run."""
     figure, (where, filled) = plt.subplots(1, 2, figsize=(10.0, 4.0))
     colours = plt.get_cmap("tab10")
     for index, (label, found) in enumerate(runs):
         resting = [item for item in found if item.rests]
-        depths = [item.target_depth_m for item in resting]
         colour = colours(index % 10)
-        where.scatter(depths, [item.rest_distance_m for item in resting], s=14,
-                      color=colour, alpha=0.7, label=label)
-        filled.scatter(depths, [item.shares_at_rest.get(item.target_surface, 0.0)
-                                for item in resting], s=14, color=colour, alpha=0.7)
-    every = [item.target_depth_m for _, found in runs for item in found]
+        where.scatter([item.target_vergence_deg for item in resting],
+                      [item.rest_vergence_deg for item in resting], s=14, color=colour,
+                      alpha=0.7, label=label)
+        filled.scatter([item.target_depth_m for item in resting],
+                       [item.shares_at_rest.get(item.target_surface, 0.0) for item in resting],
+                       s=14, color=colour, alpha=0.7)
+    every = [item.target_vergence_deg for _, found in runs for item in found]
     if every:
         span = [min(every), max(every)]
         where.plot(span, span, color="grey", lw=0.8, ls="--", label="on the target")
-    where.set_xlabel("target depth (m)")
-    where.set_ylabel("rest: where the eyes' axes cross (m)")
-    where.set_yscale("log")
+    where.set_xlabel("target vergence (deg)")
+    where.set_ylabel("vergence at rest (deg; a limit: pushed there)")
     filled.set_xlabel("target depth (m)")
     filled.set_ylabel("share of the window the target's surface fills, at rest")
     filled.set_ylim(-0.02, 1.02)

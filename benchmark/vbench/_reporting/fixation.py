@@ -3,8 +3,10 @@
 For each probe stimulus (a test texture at a depth; with a scene, its objects placed as
 the depth places them) the eyes are set at every offset from the target, and the
 command the controller would give (:data:`vbench.api.COMMAND_PROBE`) locates where it
-comes to rest: the zero crossing, downwards, nearest the target. At the target and at
-that rest, the backend tells what fills the controller's window
+comes to rest: the zero crossing, downwards, nearest the target; failing one, the limit
+of the vergence range that the command leads to from the target and pushes the eyes
+into (it diverges all the way, say). At
+the target and at that rest, the backend tells what fills the controller's window
 (:meth:`vbench.api.Backend.surface_shares`). On a plane the rest is a bias; in a scene
 it also says which surface the controller fixates: the one the gaze ray meets (the
 target), or the one that fills its view.
@@ -27,8 +29,10 @@ from vbench.api import COMMAND_PROBE, Backend, Controller, TextureSet
 class Fixation:
     """One probe stimulus: the target, where the controller comes to rest, what it sees.
 
-    ``rest_offset_deg`` is NaN where the command never crosses zero downwards (then the
-    rest fields are NaN and its shares empty).
+    ``rest`` says how it rests: ``"crossing"`` (a downward zero crossing of the command),
+    ``"lower limit"`` or ``"upper limit"`` (the command pushes the eyes into that end of
+    the vergence range), or ``""`` where it does neither within the offsets searched (then
+    the rest fields are NaN and its shares empty).
     """
 
     texture: int
@@ -39,12 +43,13 @@ class Fixation:
     rest_offset_deg: float
     rest_vergence_deg: float
     rest_distance_m: float
+    rest: str = "crossing"
     shares_at_target: Mapping[str, float] = field(default_factory=dict)
     shares_at_rest: Mapping[str, float] = field(default_factory=dict)
 
     @property
     def rests(self) -> bool:
-        return math.isfinite(self.rest_offset_deg)
+        return bool(self.rest)
 
     def main_surface_at_rest(self) -> str:
         """The surface that fills most of the window at rest ("" when it does not rest)."""
@@ -84,16 +89,36 @@ def probe_fixations(backend: Backend, eyes: Eyes, controller: Controller,
                 if math.isclose(backend.set_vergence(wanted), wanted, abs_tol=1e-9):
                     probed = controller.probe(eyes.observe())
                     commands[column] = probed.get(COMMAND_PROBE, math.nan)
+            low, high = backend.vergence_limits
+            rest, how = settling_offset(np.asarray(offsets_deg, dtype=float), commands), ""
+            if math.isfinite(rest):
+                how = "crossing"
+            else:  # no crossing: does it push the eyes into a limit and hold them there?
+                reached = np.flatnonzero(np.isfinite(commands))
+                inside = ((commands[reached[0]], commands[reached[-1]]) if reached.size
+                          else (math.nan, math.nan))
+                limits = [(low, "lower limit", -1.0, inside[0]),
+                          (high, "upper limit", 1.0, inside[1])]
+                at_target = commands[reached[np.argmin(np.abs(np.asarray(offsets_deg)[
+                    reached]))]] if reached.size else math.nan
+                if at_target > 0.0:  # the way the command leads from the target first
+                    limits.reverse()
+                for limit, name, sign, nearest in limits:
+                    backend.set_vergence(limit)
+                    command = controller.probe(eyes.observe()).get(COMMAND_PROBE, math.nan)
+                    if sign * command > 0.0 or (command == 0.0 and sign * nearest > 0.0):
+                        rest, how = limit - target, name
+                        break
             backend.set_vergence(target)
             at_target = dict(backend.surface_shares("left", window, step))
-            rest = settling_offset(np.asarray(offsets_deg, dtype=float), commands)
             at_rest: dict[str, float] = {}
             rest_vergence = math.nan
-            if math.isfinite(rest):
+            if how:
                 rest_vergence = backend.set_vergence(target + rest)
                 at_rest = dict(backend.surface_shares("left", window, step))
             found.append(Fixation(
-                index, float(depth), hit.surface, hit.depth_m, target, rest, rest_vergence,
+                index, float(depth), hit.surface, hit.depth_m, target,
+                rest if how else math.nan, rest_vergence,
                 convergence_distance_m(backend.camera.baseline_m, rest_vergence)
-                if math.isfinite(rest_vergence) else math.nan, at_target, at_rest))
+                if how else math.nan, how, at_target, at_rest))
     return found

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 from collections import Counter
 from pathlib import Path
 
@@ -28,7 +27,7 @@ from vbench.api import TextureSet
 from vbench.errors import VbenchError
 
 COLUMNS = ["scenario", "condition", "controller", "seed", "texture", "depth_m",
-           "target_surface", "target_depth_m", "target_vergence_deg", "rest_offset_deg",
+           "target_surface", "target_depth_m", "target_vergence_deg", "rest", "rest_offset_deg",
            "rest_vergence_deg", "rest_distance_m", "rest_main_surface", "shares_at_target",
            "shares_at_rest"]
 
@@ -83,7 +82,8 @@ def _write(folder: Path, scenario: str, probed: list[tuple[RunRow, list[Fixation
             writer.writerow([scenario, run.condition, run.controller, run.seed_index,
                              item.texture, f"{item.depth_m:g}", item.target_surface,
                              f"{item.target_depth_m:.6g}", f"{item.target_vergence_deg:.6g}",
-                             f"{item.rest_offset_deg:.6g}", f"{item.rest_vergence_deg:.6g}",
+                             item.rest or "none", f"{item.rest_offset_deg:.6g}",
+                             f"{item.rest_vergence_deg:.6g}",
                              f"{item.rest_distance_m:.6g}", item.main_surface_at_rest(),
                              _shares(dict(item.shares_at_target)),
                              _shares(dict(item.shares_at_rest))])
@@ -102,9 +102,11 @@ def _write(folder: Path, scenario: str, probed: list[tuple[RunRow, list[Fixation
                            for name, count in surfaces.most_common())
         on_target = sum(1 for item in resting
                         if item.main_surface_at_rest() == item.target_surface)
+        kinds = Counter(item.rest or "none" for item in found)
+        how = ", ".join(f"{kind} {count}" for kind, count in sorted(kinds.items()))
         click.echo(f"  {run.condition} / {run.controller} / seed {run.seed_index}: "
-                   f"{median} ({len(resting)}/{len(found)} rest; mostly in view there: "
-                   f"{filled or '-'}; the target's surface: {on_target}/{len(found)})")
-    if any(not math.isfinite(item.rest_offset_deg) for _, found in probed for item in found):
-        click.echo("  (a stimulus without a rest: its command never crosses zero within "
-                   "--offsets)")
+                   f"{median} ({len(resting)}/{len(found)} rest: {how}; mostly in view "
+                   f"there: {filled or '-'}; the target's surface: {on_target}/{len(found)})")
+    if any(not item.rests for _, found in probed for item in found):
+        click.echo("  (none: the command neither crosses zero within --offsets nor pushes "
+                   "the eyes into a limit of their range)")

@@ -45,6 +45,8 @@ FIGURE_CAPTIONS = {
     "diagnostics": "The controllers' own diagnostics during training.",
     "landscape": "What each trained controller makes of frames at known offsets from the "
                  "target.",
+    "fixation": "Where each trained controller comes to rest per probe stimulus, and how "
+                "much of its window the target's surface fills there.",
     "recovery": "The windowed error around the insult's onset (and its removal), per "
                 "controller.",
 }
