@@ -13,11 +13,13 @@ class SparseCoder:
     :meth:`encode` codes a batch of patches and keeps what :meth:`learn` needs, so the
     reconstruction error is always that of the bases before this step's update. The
     Gram matrix follows the bases to first order and is recomputed exactly every
-    ``gram_refresh`` updates (1: every update).
+    ``gram_refresh`` updates (1: every update). With per-patch ``weights`` the error and
+    the features weigh each patch (the learning does not).
     """
 
     def __init__(self, bases: int, dims: int, patches: int, steps: int,
-                 rng: np.random.Generator, gram_refresh: int = 1) -> None:
+                 rng: np.random.Generator, gram_refresh: int = 1,
+                 weights: np.ndarray | None = None) -> None:
         dictionary = rng.uniform(-0.5, 0.5, (bases, dims))
         dictionary /= np.linalg.norm(dictionary, axis=1, keepdims=True)
         self.dictionary = np.ascontiguousarray(dictionary, dtype=np.float32)
@@ -35,6 +37,8 @@ class SparseCoder:
         self._inverse_norms = np.empty(bases, np.float32)
         self._scratch = np.zeros((bases, bases), np.float32)
         self._used = np.zeros(bases, np.bool_)
+        #: per-patch weights of the error and the features (None: every patch alike)
+        self.weights = None if weights is None else np.asarray(weights, np.float32)
 
     def refresh_gram(self) -> None:
         """G = Phi Phi^T, exactly."""
@@ -49,7 +53,22 @@ class SparseCoder:
         matching_pursuit(self._corr, self.gram, self.steps, self._atoms, self._values)
         error = summarise(patches, self.dictionary, self._atoms, self._values, self._merged,
                           self._residual, self._features)
+        if self.weights is not None:
+            error = self._weigh(patches)
         return float(error), self._features
+
+    def _weigh(self, patches: np.ndarray) -> float:
+        """The weighted error sum w_p ||r_p||^2 / sum w_p ||x_p||^2, and the features as
+        the weighted mean over patches of a_i^2 (into the features' buffer)."""
+        weights = self.weights
+        assert weights is not None
+        energy = float(weights @ np.einsum("pd,pd->p", patches, patches))
+        error = float(weights @ np.einsum("pd,pd->p", self._residual, self._residual))
+        self._features[:] = 0.0
+        np.add.at(self._features, self._atoms.ravel(),
+                  (self._merged ** 2 * weights[:, None]).ravel())
+        self._features /= np.float32(weights.sum())
+        return error / energy if energy > 0.0 else 0.0
 
     def coefficients(self) -> np.ndarray:
         """The dense coefficients (patches x bases) of the last encoding."""

@@ -48,8 +48,10 @@ class AEC(Controller):
         side = max(params.coarse_window, params.fine_window)
         self.observation_size = (side, side)
         dims = 2 * params.patch_size ** 2
+        sigma = params.foveal_sigma
         self.coders = tuple(SparseCoder(params.bases, dims, scale.patches, params.pursuit_steps,
-                                        self.rng, params.gram_refresh)
+                                        self.rng, params.gram_refresh,
+                                        None if sigma is None else scale.foveal_weights(sigma))
                             for scale in self.scales)
         self._patches = tuple(np.empty((scale.patches, dims), np.float32)
                               for scale in self.scales)

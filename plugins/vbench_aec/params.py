@@ -7,7 +7,7 @@ from typing import Annotated
 
 from pydantic import Field, model_validator
 
-from vbench.api import Params, StartsFrom
+from vbench.api import AddedLater, Params, StartsFrom
 
 
 class AECParams(Params):
@@ -51,6 +51,13 @@ class AECParams(Params):
     actor_init: float = Field(0.4, ge=0.0, description="theta ~ U(-actor_init, actor_init)")
     critic_init: float = Field(0.05, ge=0.0, description="v ~ U(-critic_init, critic_init)")
     freeze_policy: bool = Field(False, description="keep the actor and critic fixed")
+    # a variant beyond the paper (the 3-D scene's probe)
+    foveal_sigma: Annotated[float | None, AddedLater()] = Field(
+        None, gt=0.0, le=100.0,
+        description="weigh each patch in the reward's reconstruction error and in the pooled "
+                    "features by exp(-r^2 / 2 sigma^2), r its centre's distance from the "
+                    "window's centre over the patch grid's half-width (None: every patch "
+                    "alike, the paper; the bases still learn from every patch)")
     # state
     init_state: Annotated[str | None, StartsFrom()] = Field(
         None, description="a state file written by a previous run (controller_state); "

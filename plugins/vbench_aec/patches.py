@@ -67,6 +67,16 @@ class Scale:
     def patches(self) -> int:
         return ((self.reduced - self.patch) // self.stride + 1) ** 2
 
+    def foveal_weights(self, sigma: float) -> np.ndarray:
+        """Per patch (row-major, as :meth:`extract` orders them): exp(-r^2 / 2 sigma^2),
+        r the patch centre's distance from the window's centre over the grid's half-width
+        (a corner patch: r = sqrt 2), scaled to a mean of 1."""
+        per_row = (self.reduced - self.patch) // self.stride + 1
+        along = np.linspace(-1.0, 1.0, per_row) if per_row > 1 else np.zeros(1)
+        rows, cols = np.meshgrid(along, along, indexing="ij")
+        weights = np.exp(-(rows ** 2 + cols ** 2) / (2.0 * sigma ** 2)).ravel()
+        return np.asarray(weights / weights.mean(), dtype=np.float32)
+
     def extract(self, left: np.ndarray, right: np.ndarray, out: np.ndarray) -> np.ndarray:
         """The stereo patches of the central ``window`` of two square frames."""
         rows = slice((left.shape[0] - self.window) // 2, (left.shape[0] + self.window) // 2)

@@ -63,3 +63,14 @@ def test_identical_eyes_give_identical_halves(scale: Scale) -> None:
     left, _ = frames(3)
     out = scale.extract(left, left.copy(), np.empty((81, 128), np.float32))
     np.testing.assert_array_equal(out[:, :64], out[:, 64:])
+
+
+def test_foveal_weights_peak_at_the_centre_and_average_one() -> None:
+    from vbench_aec.patches import Scale
+
+    for scale in (Scale("coarse", 128, 3, 8, 1), Scale("fine", 72, 0, 8, 8)):
+        weights = scale.foveal_weights(0.5).reshape(9, 9)
+        assert weights.mean() == pytest.approx(1.0)
+        assert weights[4, 4] == weights.max() and weights[0, 0] == weights.min()
+        assert weights[0, 0] / weights[4, 4] == pytest.approx(np.exp(-4.0), rel=1e-5)
+        np.testing.assert_allclose(weights, weights.T)

@@ -130,3 +130,27 @@ def test_kernels_reject_nothing_silently_on_a_zero_patch() -> None:
     update_gram(coder.gram, coder._corr, coder._atoms, coder._merged, 0.1, inverse, scratch,
                 used)
     assert not scratch.any() and not used.any()
+
+
+def test_foveal_weights_reweigh_the_error_and_features_only() -> None:
+    """Even weights give the plain error and features; central weights those of the
+    central patches; the residuals (what the bases learn from) do not change."""
+    rng = np.random.default_rng(8)
+    patches = rng.standard_normal((9, 128)).astype(np.float32)
+    patches /= np.linalg.norm(patches, axis=1, keepdims=True)
+
+    def coded(weights: np.ndarray | None) -> tuple[float, np.ndarray, np.ndarray]:
+        coder = SparseCoder(288, 128, 9, 10, np.random.default_rng(3), weights=weights)
+        error, features = coder.encode(patches)
+        return error, features.copy(), coder.residual().copy()
+    plain, even = coded(None), coded(np.ones(9, np.float32))
+    assert even[0] == pytest.approx(plain[0], rel=1e-5)
+    np.testing.assert_allclose(even[1], plain[1], rtol=1e-5, atol=1e-8)
+    centre = np.zeros(9, np.float32)
+    centre[4] = 9.0
+    error, features, residual = coded(centre)
+    np.testing.assert_array_equal(residual, plain[2])
+    assert error == pytest.approx(float(np.sum(residual[4] ** 2)), rel=1e-5)  # ||x_4|| = 1
+    alone = SparseCoder(288, 128, 1, 10, np.random.default_rng(3))
+    _, expected = alone.encode(patches[4:5])
+    np.testing.assert_allclose(features, expected, rtol=1e-5, atol=1e-8)
