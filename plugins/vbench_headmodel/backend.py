@@ -184,7 +184,7 @@ class SimulatedHeadBackend(Backend, Generic[P]):
         return self._hit.depth_m if self.params.scene is not None else self._depth
 
     def gaze_hit(self) -> GazeHit:
-        return self._hit
+        return self._hit if self.params.scene is not None else GazeHit(self._depth, STIMULUS)
 
     @property
     def placements(self) -> tuple[tuple[float, float, float], ...]:

@@ -75,7 +75,6 @@ class PlanarBackend(SimulatedHeadBackend[PlanarParams]):
         self._depth = float(depth_m)
         self._image_to_texel.clear()
         self._blend = self._level_blend()
-        self._update_hit()  # the plane at the new depth: gaze_hit follows it
 
     def _eyes_moved(self) -> None:
         self._image_to_texel.clear()
