@@ -294,18 +294,20 @@ class MujocoBackend(SimulatedHeadBackend[MujocoParams]):
         return GazeHit(float(distance), self._surface_of[int(self._ray_geom[0])])
 
     def _first_surfaces(self, origin: np.ndarray, directions: np.ndarray) -> list[str]:
-        """``mj_ray`` along each direction at the surfaces' primitives (as the gaze ray)."""
+        """``mj_multiRay`` along every direction at once, at the surfaces' primitives (the
+        gaze ray's groups)."""
         if self.params.scene is None:
             return super()._first_surfaces(origin, directions)
         if not self._posed:
             self._pose()
-        mj, names = self._mj, []
-        for direction in directions:
-            distance = mj.mj_ray(self._model, self._data, origin, direction, self._ray_groups,
-                                 1, -1, self._ray_geom)
-            names.append(self._surface_of[int(self._ray_geom[0])] if distance >= 0
-                         else SURROUND)
-        return names
+        count = len(directions)
+        geoms = np.empty(count, np.int32)
+        distances = np.empty(count, np.float64)
+        self._mj.mj_multiRay(self._model, self._data, origin,
+                             np.ascontiguousarray(directions, dtype=np.float64).ravel(),
+                             self._ray_groups, 1, -1, geoms, distances, None, count,
+                             np.inf)
+        return [self._surface_of[int(geom)] if geom >= 0 else SURROUND for geom in geoms]
 
     def _upload(self, pixels: np.ndarray) -> None:
         model = self._model
