@@ -41,8 +41,7 @@ class Fixation:
     target_depth_m: float
     target_vergence_deg: float
     rest_offset_deg: float
-    rest_vergence_deg: float
-    rest_distance_m: float
+    baseline_m: float
     rest: str = "crossing"
     shares_at_target: Mapping[str, float] = field(default_factory=dict)
     shares_at_rest: Mapping[str, float] = field(default_factory=dict)
@@ -50,6 +49,15 @@ class Fixation:
     @property
     def rests(self) -> bool:
         return bool(self.rest)
+
+    @property
+    def rest_vergence_deg(self) -> float:
+        return self.target_vergence_deg + self.rest_offset_deg
+
+    @property
+    def rest_distance_m(self) -> float:
+        """Where the eyes' optical axes cross at rest, straight ahead (inf when parallel)."""
+        return convergence_distance_m(self.baseline_m, self.rest_vergence_deg)
 
     def main_surface_at_rest(self) -> str:
         """The surface that fills most of the window at rest ("" when it does not rest)."""
@@ -61,7 +69,30 @@ class Fixation:
 def convergence_distance_m(baseline_m: float, vergence_deg: float) -> float:
     """Where the two optical axes cross, straight ahead (inf at or below 0 deg)."""
     half = math.radians(vergence_deg) / 2.0
+    if math.isnan(half):
+        return math.nan
     return baseline_m / (2.0 * math.tan(half)) if half > 0.0 else math.inf
+
+
+def _limit_rest(backend: Backend, eyes: Eyes, controller: Controller, target: float,
+                offsets_deg: np.ndarray, commands: np.ndarray) -> tuple[float, str]:
+    """With no zero crossing: (offset, "lower limit" / "upper limit") of the end of the
+    vergence range the command pushes the eyes into and holds them at, trying first the
+    way it leads from the target; (NaN, "") for neither."""
+    reached = np.flatnonzero(np.isfinite(commands))
+    if not reached.size:
+        return math.nan, ""
+    low, high = backend.vergence_limits
+    ends = [(low, "lower limit", -1.0, commands[reached[0]]),
+            (high, "upper limit", 1.0, commands[reached[-1]])]
+    if commands[reached[np.argmin(np.abs(offsets_deg[reached]))]] > 0.0:
+        ends.reverse()
+    for limit, name, sign, inside in ends:
+        backend.set_vergence(limit)
+        command = controller.probe(eyes.observe()).get(COMMAND_PROBE, math.nan)
+        if sign * command > 0.0 or (command == 0.0 and sign * inside > 0.0):
+            return limit - target, name
+    return math.nan, ""
 
 
 def probe_fixations(backend: Backend, eyes: Eyes, controller: Controller,
@@ -75,6 +106,7 @@ def probe_fixations(backend: Backend, eyes: Eyes, controller: Controller,
     if controller.observation_size is None:
         raise ValueError("the controller looks at nothing (no observation_size)")
     window = backend.camera.central_box(*controller.observation_size)
+    offsets = np.asarray(offsets_deg, dtype=float)
     eyes.set_iteration(None)
     controller.set_training(False)
     found = []
@@ -83,42 +115,21 @@ def probe_fixations(backend: Backend, eyes: Eyes, controller: Controller,
             backend.set_stimulus(texture, float(depth))
             target, _ = eyes.target_vergence_deg()
             hit = backend.gaze_hit()
-            commands = np.full(len(offsets_deg), np.nan)
-            for column, offset in enumerate(offsets_deg):
+            commands = np.full(len(offsets), np.nan)
+            for column, offset in enumerate(offsets):
                 wanted = target + float(offset)
                 if math.isclose(backend.set_vergence(wanted), wanted, abs_tol=1e-9):
                     probed = controller.probe(eyes.observe())
                     commands[column] = probed.get(COMMAND_PROBE, math.nan)
-            low, high = backend.vergence_limits
-            rest, how = settling_offset(np.asarray(offsets_deg, dtype=float), commands), ""
-            if math.isfinite(rest):
-                how = "crossing"
-            else:  # no crossing: does it push the eyes into a limit and hold them there?
-                reached = np.flatnonzero(np.isfinite(commands))
-                inside = ((commands[reached[0]], commands[reached[-1]]) if reached.size
-                          else (math.nan, math.nan))
-                limits = [(low, "lower limit", -1.0, inside[0]),
-                          (high, "upper limit", 1.0, inside[1])]
-                at_target = commands[reached[np.argmin(np.abs(np.asarray(offsets_deg)[
-                    reached]))]] if reached.size else math.nan
-                if at_target > 0.0:  # the way the command leads from the target first
-                    limits.reverse()
-                for limit, name, sign, nearest in limits:
-                    backend.set_vergence(limit)
-                    command = controller.probe(eyes.observe()).get(COMMAND_PROBE, math.nan)
-                    if sign * command > 0.0 or (command == 0.0 and sign * nearest > 0.0):
-                        rest, how = limit - target, name
-                        break
+            rest, how = settling_offset(offsets, commands), "crossing"
+            if not math.isfinite(rest):
+                rest, how = _limit_rest(backend, eyes, controller, target, offsets, commands)
             backend.set_vergence(target)
             at_target = dict(backend.surface_shares("left", window, step))
             at_rest: dict[str, float] = {}
-            rest_vergence = math.nan
             if how:
-                rest_vergence = backend.set_vergence(target + rest)
+                backend.set_vergence(target + rest)
                 at_rest = dict(backend.surface_shares("left", window, step))
-            found.append(Fixation(
-                index, float(depth), hit.surface, hit.depth_m, target,
-                rest if how else math.nan, rest_vergence,
-                convergence_distance_m(backend.camera.baseline_m, rest_vergence)
-                if how else math.nan, how, at_target, at_rest))
+            found.append(Fixation(index, float(depth), hit.surface, hit.depth_m, target, rest,
+                                  backend.camera.baseline_m, how, at_target, at_rest))
     return found

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 from collections import Counter
+from collections.abc import Mapping
 from pathlib import Path
 
 import click
@@ -68,8 +69,7 @@ def fixation(db: str, scenarios: tuple[str, ...], conditions: tuple[str, ...],
     return 0
 
 
-def _shares(shares: dict[str, float] | object) -> str:
-    assert isinstance(shares, dict)
+def _shares(shares: Mapping[str, float]) -> str:
     return " ".join(f"{name}={share:.3f}" for name, share in shares.items())
 
 
@@ -85,8 +85,7 @@ def _write(folder: Path, scenario: str, probed: list[tuple[RunRow, list[Fixation
                              item.rest or "none", f"{item.rest_offset_deg:.6g}",
                              f"{item.rest_vergence_deg:.6g}",
                              f"{item.rest_distance_m:.6g}", item.main_surface_at_rest(),
-                             _shares(dict(item.shares_at_target)),
-                             _shares(dict(item.shares_at_rest))])
+                             _shares(item.shares_at_target), _shares(item.shares_at_rest)])
     (folder / f"{scenario}_fixation.csv").write_text(buffer.getvalue(), encoding="utf-8")
     fixation_figure([(f"{run.condition} / {run.controller} / seed {run.seed_index}", found)
                      for run, found in probed], folder / f"{scenario}_fixation.png",
