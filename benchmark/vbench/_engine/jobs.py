@@ -20,6 +20,7 @@ from vbench._engine.job_record import digest as digest
 from vbench._engine.schedules import InsultSchedule
 from vbench._engine.schema import ProtocolConfig
 from vbench.api import AddedLater, Params
+from vbench.api.params import marked_fields
 
 
 @dataclass(frozen=True)
@@ -37,9 +38,9 @@ def keyed_params(params: Params) -> dict[str, Any]:
     """What a job's key holds of ``params``: every field, but a field marked
     :class:`vbench.api.AddedLater` only when it differs from its default."""
     dump: dict[str, Any] = params.model_dump(mode="json")
-    for name, info in type(params).model_fields.items():
-        if (any(isinstance(item, AddedLater) for item in info.metadata)
-                and getattr(params, name) == info.get_default(call_default_factory=True)):
+    fields = type(params).model_fields
+    for name in marked_fields(type(params), AddedLater):
+        if getattr(params, name) == fields[name].get_default(call_default_factory=True):
             del dump[name]
     return dump
 

@@ -11,14 +11,14 @@ from __future__ import annotations
 from pathlib import Path
 
 from vbench.api import Params, StartsFrom
+from vbench.api.params import marked_fields
 
 SEED_PLACEHOLDER = "{seed}"
 
 
 def start_fields(model: type[Params]) -> list[str]:
     """The names of the fields marked :class:`vbench.api.StartsFrom`."""
-    return [name for name, info in model.model_fields.items()
-            if any(isinstance(item, StartsFrom) for item in info.metadata)]
+    return marked_fields(model, StartsFrom)
 
 
 def expand(path: str, seed_index: int) -> str:

@@ -4,6 +4,7 @@ mark of a parameter added after runs were stored."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict
 
@@ -43,3 +44,10 @@ class AddedLater:
     field only when it differs from its default, so the runs stored before it keep their
     keys (and resume). Its default must be the behaviour those runs had.
     """
+
+
+def marked_fields(model: type[Params], mark: type[Any]) -> list[str]:
+    """The names of ``model``'s fields annotated with an instance of ``mark``
+    (:class:`StartsFrom`, :class:`AddedLater`)."""
+    return [name for name, info in model.model_fields.items()
+            if any(isinstance(item, mark) for item in info.metadata)]
