@@ -22,6 +22,7 @@ from rich.markup import escape
 import vbench
 from vbench._engine import metrics_catalog as catalog
 from vbench._engine.job_run import execute
+from vbench._engine.job_selection import JobSelection
 from vbench._engine.jobs import JobOrigin, JobResult, JobSpec
 from vbench._engine.progress import progress_view
 from vbench._engine.results import ResultStore
@@ -193,14 +194,17 @@ def run_scenario(scenario: Scenario, store: ResultStore, registry: Registry, *,
 
 def run_scenarios(scenarios: Sequence[Scenario], store: ResultStore, registry: Registry, *,
                   executor: Executor | None = None, console: Console | None = None,
-                  show_progress: bool = True) -> RunSummary:
-    """Run every unfinished job of the scenarios, as one batch in one executor (their jobs
-    in order, several at a time); store each outcome as it arrives.
+                  show_progress: bool = True,
+                  selection: JobSelection | None = None) -> RunSummary:
+    """Run every unfinished job of the scenarios (of those ``selection`` picks), as one
+    batch in one executor (their jobs in order, several at a time); store each outcome as
+    it arrives.
 
     Components are built from ``registry`` by an in-process executor, and from the
     installed entry points in the workers of any other.
     """
     runner = executor or make_executor(registry, ExecutorChoice())
+    selection = selection or JobSelection()
     console = console or Console(stderr=True, soft_wrap=True)
     finished = store.finished_keys()
     summary = RunSummary(total=0, skipped=0)
@@ -208,13 +212,15 @@ def run_scenarios(scenarios: Sequence[Scenario], store: ResultStore, registry: R
     provenances: dict[str, JobOrigin] = {}
     revision = git_revision()
     for scenario in scenarios:
-        jobs = scenario.jobs(store.key_version)
+        jobs = selection.jobs_of(scenario, store.key_version)
         mine = [job for job in jobs if job.key not in finished]
         summary.total += len(jobs)
         summary.skipped += len(jobs) - len(mine)
-        console.print(f"[bold]{scenario.name}[/]: {len(jobs)} job(s) "
-                      f"({len(scenario.conditions)} condition(s) x controllers x "
-                      f"{scenario.seeds} seed(s)); {len(jobs) - len(mine)} already finished")
+        shape = (f"{len(scenario.conditions)} condition(s) x controllers x "
+                 f"{scenario.seeds} seed(s)" if selection.everything else
+                 f"picked of {len(scenario.jobs(store.key_version))}")
+        console.print(f"[bold]{scenario.name}[/]: {len(jobs)} job(s) ({shape}); "
+                      f"{len(jobs) - len(mine)} already finished")
         for line in scenario.warnings:
             console.print(f"[yellow]warning[/] {escape(line)}")
         provenance = JobOrigin(scenario.path, revision)

@@ -10,6 +10,7 @@ from rich.console import Console
 
 from vbench._cli.commands.options import announce_located, db_option, set_option
 from vbench._engine.dotted import parse_assignment
+from vbench._engine.job_selection import JobSelection
 from vbench._engine.results import ResultStore
 from vbench._engine.scenario_run import ExecutorChoice, RunSummary, make_executor, run_scenarios
 from vbench._engine.suite import batches, plan, ready
@@ -27,18 +28,26 @@ from vbench.errors import Interrupted, RunFailed, StorageError
               help="Executor plugin by name (default: serial for --jobs 1, else process).")
 @click.option("--executor-param", "executor_params", multiple=True, metavar="KEY=VALUE",
               help="A parameter of the executor (repeatable; VALUE is TOML, else a string).")
+@click.option("--condition", "conditions", multiple=True, metavar="ID",
+              help="Run only this condition (repeatable): a study in parts.")
+@click.option("--controller", "controllers", multiple=True, metavar="LABEL",
+              help="Run only this controller label (repeatable).")
 @db_option
 @click.option("--progress/--no-progress", default=True, help="Show progress.")
 def run(scenario_files: tuple[str, ...], overrides: tuple[str, ...], workers: int,
-        executor: str | None, executor_params: tuple[str, ...], db: str,
+        executor: str | None, executor_params: tuple[str, ...],
+        conditions: tuple[str, ...], controllers: tuple[str, ...], db: str,
         progress: bool) -> int:
     """Run SCENARIO_FILES (scenario or suite files, or shipped scenarios by name: `vbench
-    scenarios` lists them), one after another: every condition x controller x seed;
-    finished jobs are skipped. --set applies to every file."""
+    scenarios` lists them), one after another: every condition x controller x seed, or
+    those --condition and --controller pick (they keep their keys, so the parts add up to
+    the whole); finished jobs are skipped. --set applies to every file."""
     registry = default_registry()
     announce_located(scenario_files)
     files = expand_files(scenario_files)
     planned = plan(files, registry, overrides, Path(db).parent / "artifacts")
+    selection = JobSelection(frozenset(conditions), frozenset(controllers))
+    selection.check_against([item.scenario for item in planned])
     name = executor or ("serial" if workers == 1 else "process")
     spec = registry.get("executor", name)
     raw = dict(parse_assignment(text, "--executor-param") for text in executor_params)
@@ -53,7 +62,8 @@ def run(scenario_files: tuple[str, ...], overrides: tuple[str, ...], workers: in
                 summaries.append(run_scenarios([ready(item, registry, overrides)
                                                 for item in batch], store, registry,
                                                executor=runner, console=console,
-                                               show_progress=progress))
+                                               show_progress=progress,
+                                               selection=selection))
     except KeyboardInterrupt:
         raise Interrupted("finished jobs are stored; run the same command again to "
                           "resume") from None
