@@ -85,6 +85,8 @@ def test_leaderboard_tables_and_figures(tmp_path: Path, capsys: pytest.CaptureFi
     assert (out / "smoke.csv").read_text().startswith("scenario,condition,controller")
     assert (out / "smoke_ame.png").stat().st_size > 1000
     assert (out / "smoke_test.png").stat().st_size > 1000
+    assert (out / "smoke_seeds.png").stat().st_size > 1000  # three seeds: dots per seed
+    assert "smoke_seeds.png" in (out / "smoke.html").read_text()
     assert 'href="smoke.html"' in (out / "index.html").read_text()
     assert '<table class="results sortable">' in (out / "smoke.html").read_text()
     assert (out / "data" / "smoke.json").is_file() and (out / "assets" / "site.css").is_file()

@@ -35,6 +35,8 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
         rows = list(csv.DictReader(table))
     assert {(row["condition"], row["controller"]) for row in rows} == {
         (condition, variant) for condition in CONDITIONS for variant in VARIANTS}
+    page = (tmp_path / "board" / "aec_sensitivity.html").read_text()
+    assert "test ~0.25, AME ~1" in page  # the paper's tilt 2 and blur 4 beside the variants
     for setup in ("reset", "surround", "textures"):
         with (tmp_path / "board" / f"aec_sensitivity_{setup}.csv").open() as table:
             assert {row["condition"] for row in csv.DictReader(table)} == CONDITIONS

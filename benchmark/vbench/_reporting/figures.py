@@ -3,7 +3,7 @@ and the AME around an insult's onset and offset."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -13,7 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from vbench._engine.metrics import block_means, stimulus_errors, training_curve
+from vbench._engine.metrics import block_means, bootstrap_mean, stimulus_errors, training_curve
 from vbench._engine.recovery_metrics import PRE_STIMULI, Events, first_stimulus_at, schedule_events
 from vbench._engine.results import ResultStore, RunRow
 from vbench._reporting.fixation import Fixation
@@ -322,3 +322,56 @@ def fixation_figure(runs: Sequence[tuple[str, Sequence[Fixation]]], path: Path,
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
+
+
+def seed_spread(runs: Sequence[RunRow], path: Path, title: str, metric: str,
+                references: Mapping[str, float]) -> bool:
+    """Each seed's ``metric`` as a dot, a panel per condition and a column per controller,
+    with the mean over seeds and its 95% bootstrap interval beside the dots, and a dashed
+    line at ``references[condition]`` (e.g. the paper's value) where there is one.
+
+    Returns False, drawing nothing, if no configuration has two seeds with the metric.
+    """
+    groups = [(condition, controller, [run.metrics[metric] for run in members
+                                       if np.isfinite(run.metrics.get(metric, np.nan))])
+              for _, condition, controller, members in group_runs(runs)]
+    if not any(len(values) > 1 for _, _, values in groups):
+        return False
+    conditions = list(dict.fromkeys(condition for condition, _, _ in groups))
+    controllers = list(dict.fromkeys(controller for _, controller, _ in groups))
+    columns = min(3, len(conditions))
+    rows = -(-len(conditions) // columns)
+    width = max(3.6, 0.45 * len(controllers) + 1.4)
+    figure, grid = plt.subplots(rows, columns, squeeze=False, sharey=True,
+                                figsize=(width * columns, 3.4 * rows))
+    for index, condition in enumerate(conditions):
+        axes = grid[index // columns][index % columns]
+        for condition_of, controller, values in groups:
+            if condition_of != condition or not values:
+                continue
+            x = controllers.index(controller)
+            jitter = np.linspace(-0.12, 0.12, len(values)) if len(values) > 1 else [0.0]
+            axes.scatter(x - 0.1 + np.asarray(jitter), values, s=12, color="tab:blue",
+                         alpha=0.7, zorder=3)
+            estimate = bootstrap_mean(values)
+            axes.errorbar([x + 0.2], [estimate.mean],
+                          yerr=[[estimate.mean - estimate.low], [estimate.high - estimate.mean]],
+                          fmt="s", ms=4, color="black", capsize=3, lw=1.0, zorder=4)
+        if condition in references:
+            axes.axhline(references[condition], color="tab:red", ls="--", lw=1.0,
+                         label=f"paper {references[condition]:g}")
+            axes.legend(fontsize=7, loc="upper right")
+        axes.set_yscale("log")
+        axes.set_xticks(range(len(controllers)), controllers, rotation=40, ha="right",
+                        fontsize=7)
+        axes.set_title(condition, fontsize=9)
+        axes.grid(True, which="both", axis="y", alpha=0.3)
+        if index % columns == 0:
+            axes.set_ylabel(f"{metric} (deg)", fontsize=8)
+    for index in range(len(conditions), rows * columns):
+        grid[index // columns][index % columns].set_visible(False)
+    figure.suptitle(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return True

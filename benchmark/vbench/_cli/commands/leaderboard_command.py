@@ -8,11 +8,19 @@ from pathlib import Path
 import click
 
 from vbench._cli.commands.options import DEFAULT_DB
+from vbench._engine.metrics_catalog import TEST_MEDIAN
 from vbench._engine.results import ResultStore, RunRow
-from vbench._reporting.figures import ame_curves, diagnostic_curves, error_boxes, recovery_curves
+from vbench._reporting.figures import (
+    ame_curves,
+    diagnostic_curves,
+    error_boxes,
+    recovery_curves,
+    seed_spread,
+)
 from vbench._reporting.leaderboard import Row, build_rows, csv_text, markdown, rows_of
 from vbench._reporting.publication import published_sections, write_publication
 from vbench._reporting.site import build_site
+from vbench._reporting.site.paper import references
 from vbench._reporting.site.records import scenario_record, write_record
 from vbench._shipping.submitted_runs import SubmittedScenario, read_folder
 from vbench.errors import VbenchError
@@ -122,6 +130,10 @@ def _write(dbs: tuple[str, ...], scenarios: tuple[str, ...], folder: Path,
                     "diagnostics": diagnostic_curves(
                         store, runs, folder / f"{name}_diagnostics.png",
                         f"{name}: controller diagnostics in training"),
+                    "seeds": seed_spread(
+                        runs, folder / f"{name}_seeds.png",
+                        f"{name}: the greedy test median of every seed", TEST_MEDIAN.name,
+                        references(runs, TEST_MEDIAN.name)),
                     "recovery": recovery_curves(
                         store, runs, folder / f"{name}_recovery.png",
                         f"{name}: AME around the insults' onset and offset")}

@@ -32,7 +32,7 @@ from vbench._reporting.site.overview import (
     entries,
 )
 from vbench._reporting.site.overview import grid as make_grid
-from vbench._reporting.site.paper import PAPER_SCENARIOS
+from vbench._reporting.site.paper import PAPER_SCENARIOS, STUDY_SCENARIOS
 from vbench._reporting.site.records import ProvenanceGroup, ScenarioRecord, read_records
 
 ASSETS = ("site.css", "site.js", "tablesort.min.js", "tablesort.number.min.js",
@@ -47,6 +47,9 @@ FIGURE_CAPTIONS = {
                  "target.",
     "fixation": "Where each trained controller comes to rest per probe stimulus, and how "
                 "much of its window the target's surface fills there.",
+    "seeds": "Each seed's greedy test median (dots), a panel per condition, with the mean "
+             "and its 95% bootstrap interval (black) and the paper's value (dashed red) "
+             "where it gives one.",
     "recovery": "The windowed error around the insult's onset (and its removal), per "
                 "controller.",
 }
@@ -77,7 +80,9 @@ def _figures(folder: Path, name: str) -> list[pages.Figure]:
 def scenario_page(folder: Path, record: ScenarioRecord) -> str:
     figures = _figures(folder, record.scenario)
     paper = (" It repeats one of the paper's own experiments: the paper's values stand beside "
-             "ours." if record.scenario in PAPER_SCENARIOS else "")
+             "ours." if record.scenario in PAPER_SCENARIOS else
+             " It changes vbench's own choices under the paper's insults: the paper's values "
+             "stand beside the AEC's rows." if record.scenario in STUDY_SCENARIOS else "")
     body = [
         '<header><nav><a href="index.html">vbench leaderboard</a></nav>',
         f"<h1>{e(record.scenario)}</h1>",

@@ -7,9 +7,13 @@ the "~"), and about 7.5 deg for a random policy.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from vbench._engine import metrics_catalog as catalog
+from vbench._engine.results import RunRow
+from vbench._reporting.grouping import group_runs
+from vbench._reporting.site.records import insult_label
 
 
 @dataclass(frozen=True)
@@ -45,19 +49,39 @@ RANDOM_POLICY = (PaperValue(_AME, 7.5),)
 #: The scenarios that repeat the paper's own runs (the others extend it).
 PAPER_SCENARIOS = frozenset({"control", "pan_sweep", "blur_sweep", "roll_sweep", "tilt_sweep",
                              "random_baseline"})
+#: The scenarios that vary vbench's own choices under the paper's insults, to hold them
+#: against the paper's values (the AEC sensitivity study).
+STUDY_SCENARIOS = frozenset({"aec_sensitivity", "aec_sensitivity_reset",
+                             "aec_sensitivity_surround", "aec_sensitivity_textures"})
 
 
 def paper_values(scenario: str, plugin: str, insult: str, backend: str, trained: bool
                  ) -> tuple[PaperValue, ...]:
     """What the paper reports for a row of one of its own runs, if anything: the AEC
-    trained under an insult on the planar scene, and the random policy."""
-    if scenario not in PAPER_SCENARIOS or backend != "planar":
+    trained under an insult on the planar scene (any of its variants, in the study's
+    scenarios), and the random policy."""
+    if scenario not in PAPER_SCENARIOS | STUDY_SCENARIOS or backend != "planar":
         return ()
     if plugin == "aec" and trained:
         return AEC_UNDER_INSULT.get(insult, ())
     if plugin == "random" and insult == "clean":
         return RANDOM_POLICY
     return ()
+
+
+def references(runs: Iterable[RunRow], metric: str) -> dict[str, float]:
+    """The paper's value of ``metric`` per condition label (as ``group_runs`` gives it) of
+    ``runs``, where the paper reports one for an AEC row of the condition."""
+    found: dict[str, float] = {}
+    for _, condition, _, members in group_runs(runs):
+        run = members[0]
+        values = paper_values(run.scenario, run.config.controller.name,
+                              insult_label(run.config.perturbations), run.backend,
+                              run.trained)
+        for value in values:
+            if value.metric == metric:
+                found[condition] = value.value
+    return found
 
 
 def headline(values: tuple[PaperValue, ...], metric: str) -> PaperValue | None:
