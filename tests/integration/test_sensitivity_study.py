@@ -15,6 +15,8 @@ from support import SCENARIOS
 SHORT = ("--set", "scenario.seeds=1", "--set", "protocol.train.iterations=200",
          "--set", "protocol.test.iterations=50")
 CONDITIONS = {"clean", "tilt2", "blur4", "blur4-support2", "roll5", "pan2"}
+#: aec_sensitivity's own: the paper's tilt 2 read by its pixels (6 px, 1.34 deg)
+READINGS = {"tilt2-as-6px"}
 VARIANTS = {"aec-default", "aec-basis0.01", "aec-basis0.1", "aec-basis0.5", "aec-rates0.05",
             "aec-actor0.05", "aec-gram-exact"}
 
@@ -26,7 +28,7 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
                           "--no-progress"], cwd=tmp_path, capture_output=True, text=True,
                          timeout=1200)
     assert run.returncode == 0, run.stderr[-3000:]
-    assert "60 finished, 0 failed, 0 skipped (already finished) in 4 scenarios" in run.stderr
+    assert "67 finished, 0 failed, 0 skipped (already finished) in 4 scenarios" in run.stderr
     board = subprocess.run([sys.executable, "-m", "vbench", "leaderboard", "--out", "board",
                             "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
                            timeout=600)
@@ -34,7 +36,7 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
     with (tmp_path / "board" / "aec_sensitivity.csv").open() as table:
         rows = list(csv.DictReader(table))
     assert {(row["condition"], row["controller"]) for row in rows} == {
-        (condition, variant) for condition in CONDITIONS for variant in VARIANTS}
+        (condition, variant) for condition in CONDITIONS | READINGS for variant in VARIANTS}
     page = (tmp_path / "board" / "aec_sensitivity.html").read_text()
     assert "test ~0.25, AME ~1" in page  # the paper's tilt 2 and blur 4 beside the variants
     for setup in ("reset", "surround", "textures"):

@@ -53,6 +53,9 @@ PAPER_SCENARIOS = frozenset({"control", "pan_sweep", "blur_sweep", "roll_sweep",
 #: against the paper's values (the AEC sensitivity study).
 STUDY_SCENARIOS = frozenset({"aec_sensitivity", "aec_sensitivity_reset",
                              "aec_sensitivity_surround", "aec_sensitivity_textures"})
+#: The study's insults that read one of the paper's by its pixel figure (18 px for a tilt
+#: of 6 deg: 3 px a degree, where f = 257 px gives 4.5), against the paper's value.
+PIXEL_READINGS = {"tilt 1.34": "tilt 2"}
 
 
 def paper_values(scenario: str, plugin: str, insult: str, backend: str, trained: bool
@@ -62,6 +65,8 @@ def paper_values(scenario: str, plugin: str, insult: str, backend: str, trained:
     scenarios), and the random policy."""
     if scenario not in PAPER_SCENARIOS | STUDY_SCENARIOS or backend != "planar":
         return ()
+    if scenario in STUDY_SCENARIOS:
+        insult = PIXEL_READINGS.get(insult, insult)
     if plugin == "aec" and trained:
         return AEC_UNDER_INSULT.get(insult, ())
     if plugin == "random" and insult == "clean":
