@@ -93,6 +93,15 @@ def test_the_paper_stands_only_beside_its_own_runs() -> None:
     assert paper_values("random_baseline", "random", "clean", "planar", True)[0].value == 7.5
 
 
+def test_the_sensitivity_study_is_held_against_the_paper() -> None:
+    tilt = paper_values("tilt_sweep", "aec", "tilt 2", "planar", True)
+    assert paper_values("aec_sensitivity", "aec", "tilt 2", "planar", True) == tilt
+    # the paper's tilt 2 read by its pixels (6 px) is vbench's tilt 1.34 ...
+    assert paper_values("aec_sensitivity", "aec", "tilt 1.34", "planar", True) == tilt
+    # ... only in the study: elsewhere a tilt of 1.34 deg is not one of the paper's runs
+    assert paper_values("tilt_sweep", "aec", "tilt 1.34", "planar", True) == ()
+
+
 def test_a_profile_is_the_share_of_runs_below_each_threshold() -> None:
     scores = {"a": [0.1, 0.2, 10.0, 10.0], "b": [1.0, 1.0, 1.0, 1.0]}
     thresholds = np.array([0.05, 0.15, 0.5, 5.0, 50.0])

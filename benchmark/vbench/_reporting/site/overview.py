@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from vbench._engine import metrics_catalog as catalog
 from vbench._engine.metrics import Estimate
 from vbench._reporting.grouping import natural_key
-from vbench._reporting.site.paper import PaperValue, paper_values
+from vbench._reporting.site.paper import STUDY_SCENARIOS, PaperValue, paper_values
 from vbench._reporting.site.records import RowRecord, ScenarioRecord
 
 HEADLINE_METRIC = catalog.SITE_KEY[0].name
@@ -26,7 +26,7 @@ PREFERRED = ("control", "random_baseline", "pan_sweep", "blur_sweep", "roll_swee
              "backends", "backends_trained", "ppo")
 #: Shipped scenarios that vary the AEC or the protocol rather than compare controllers.
 OWN_PAGE_ONLY = frozenset({"aec_rates", "control_starts_0_10", "textured_pan_sweep",
-                           "adaptation", "control_under_insults", "smoke"})
+                           "adaptation", "control_under_insults", "smoke"}) | STUDY_SCENARIOS
 #: How the insults are ordered: clean first, then the paper's order.
 INSULT_ORDER = ("clean", "pan", "blur", "roll", "tilt")
 
