@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import FuncFormatter
 
 from vbench._engine.metrics import block_means, bootstrap_mean, stimulus_errors, training_curve
 from vbench._engine.recovery_metrics import PRE_STIMULI, Events, first_stimulus_at, schedule_events
@@ -324,6 +325,14 @@ def fixation_figure(runs: Sequence[tuple[str, Sequence[Fixation]]], path: Path,
     plt.close(figure)
 
 
+def _plain_tick(value: float, _: object) -> str:
+    """A log axis's tick as a plain number, labelled at 1, 2, 3 and 5 of each decade."""
+    if value <= 0:
+        return ""
+    mantissa = value / 10 ** np.floor(np.log10(value))
+    return f"{value:g}" if any(abs(mantissa - m) < 1e-6 for m in (1, 2, 3, 5)) else ""
+
+
 def seed_spread(runs: Sequence[RunRow], path: Path, title: str, metric: str,
                 references: Mapping[str, float]) -> bool:
     """Each seed's ``metric`` as a dot, a panel per condition and a column per controller,
@@ -338,7 +347,7 @@ def seed_spread(runs: Sequence[RunRow], path: Path, title: str, metric: str,
     if not any(len(values) > 1 for _, _, values in groups):
         return False
     conditions = list(dict.fromkeys(condition for condition, _, _ in groups))
-    controllers = list(dict.fromkeys(controller for _, controller, _ in groups))
+    controllers = sorted({controller for _, controller, _ in groups})
     columns = min(3, len(conditions))
     rows = -(-len(conditions) // columns)
     width = max(3.6, 0.45 * len(controllers) + 1.4)
@@ -360,8 +369,10 @@ def seed_spread(runs: Sequence[RunRow], path: Path, title: str, metric: str,
         if condition in references:
             axes.axhline(references[condition], color="tab:red", ls="--", lw=1.0,
                          label=f"paper {references[condition]:g}")
-            axes.legend(fontsize=7, loc="upper right")
+            axes.legend(fontsize=7, loc="best")
         axes.set_yscale("log")
+        axes.yaxis.set_major_formatter(FuncFormatter(_plain_tick))
+        axes.yaxis.set_minor_formatter(FuncFormatter(_plain_tick))
         axes.set_xticks(range(len(controllers)), controllers, rotation=40, ha="right",
                         fontsize=7)
         axes.set_title(condition, fontsize=9)
