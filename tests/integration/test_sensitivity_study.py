@@ -15,8 +15,8 @@ from support import SCENARIOS
 SHORT = ("--set", "scenario.seeds=1", "--set", "protocol.train.iterations=200",
          "--set", "protocol.test.iterations=50")
 CONDITIONS = {"clean", "tilt2", "blur4", "blur4-support2", "roll5", "pan2"}
-#: aec_sensitivity's own: the paper's tilt 2 read by its pixels (6 px, 1.34 deg)
-READINGS = {"tilt2-as-6px"}
+#: aec_sensitivity's own: the paper's tilt 2 read by its pixels (6 px, 1.34 deg), and tilt -2
+READINGS = {"tilt2-as-6px", "tilt-2"}
 VARIANTS = {"aec-default", "aec-basis0.003", "aec-basis0.01", "aec-basis0.1", "aec-basis0.5",
             "aec-rates0.05", "aec-actor0.05", "aec-gram-exact"}
 
@@ -28,7 +28,7 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
                           "--no-progress"], cwd=tmp_path, capture_output=True, text=True,
                          timeout=1200)
     assert run.returncode == 0, run.stderr[-3000:]
-    assert "74 finished, 0 failed, 0 skipped (already finished) in 4 scenarios" in run.stderr
+    assert "82 finished, 0 failed, 0 skipped (already finished) in 4 scenarios" in run.stderr
     board = subprocess.run([sys.executable, "-m", "vbench", "leaderboard", "--out", "board",
                             "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
                            timeout=600)
