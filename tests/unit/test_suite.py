@@ -74,8 +74,10 @@ OUTSIDE_THE_SUITE = {"ppo"}
 
 
 def test_the_two_suites_name_every_published_scenario(registry: Registry) -> None:
+    # and the sensitivity study, a suite of its own (410 jobs of 100,000 iterations)
     names = {path.stem for path in scenario_files([SCENARIOS / "paper.toml",
-                                                   SCENARIOS / "beyond.toml"])}
+                                                   SCENARIOS / "beyond.toml",
+                                                   SCENARIOS / "aec_sensitivity_study.toml"])}
     published = {path.stem for path in (SCENARIOS.parent / "leaderboard").glob("*.csv")
                  if not path.stem.endswith(("_landscape", "_fixation"))}
     assert published - OUTSIDE_THE_SUITE <= names
