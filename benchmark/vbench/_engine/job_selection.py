@@ -27,21 +27,15 @@ class JobSelection:
         return not self.conditions and not self.controllers
 
     def jobs_of(self, scenario: Scenario, key_version: int) -> list[JobSpec]:
-        """The picked jobs of ``scenario`` keyed at ``key_version``, in its order (a
-        condition is picked by its id of today, whatever id an older key version gave
-        it)."""
-        today = {condition.id_at(key_version): condition.id
-                 for condition in scenario.conditions}
-        return [job for job in scenario.jobs(key_version)
-                if (not self.conditions or today[job.condition] in self.conditions)
-                and (not self.controllers or job.label in self.controllers)]
+        """The picked jobs of ``scenario`` keyed at ``key_version``, in its order."""
+        return scenario.jobs(key_version, conditions=self.conditions, labels=self.controllers)
 
     def check_against(self, scenarios: Sequence[Scenario]) -> None:
         """Fail, naming the id and what there is, when a condition or controller asked for
         is in none of ``scenarios`` (a typo would otherwise run nothing, silently)."""
         conditions = {condition.id for scenario in scenarios
                       for condition in scenario.conditions}
-        labels = {job.label for scenario in scenarios for job in scenario.jobs()}
+        labels = {label for scenario in scenarios for label in scenario.labels()}
         for option, asked, present in (("--condition", self.conditions, conditions),
                                        ("--controller", self.controllers, labels)):
             missing = sorted(asked - present)

@@ -12,7 +12,7 @@ import copy
 import itertools
 import re
 import tomllib
-from collections.abc import Sequence
+from collections.abc import Sequence, Set
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -72,17 +72,27 @@ class Scenario:
     overrides: tuple[str, ...] = field(default=())
     warnings: tuple[str, ...] = field(default=())
 
-    def jobs(self, key_version: int = KEY_VERSION) -> list[JobSpec]:
+    def jobs(self, key_version: int = KEY_VERSION, *,
+             conditions: Set[str] = frozenset(),
+             labels: Set[str] = frozenset()) -> list[JobSpec]:
         """Every job keyed at ``key_version``, in a stable order: condition, controller,
-        seed."""
+        seed; only those of ``conditions`` (today's ids) and ``labels`` where given (the
+        jobs keep their keys: a part of the scenario is a subset of the whole)."""
         return [JobSpec(scenario=self.name, condition=condition.id_at(key_version),
                         backend=condition.spec.backend, textures=condition.spec.textures,
                         protocol=condition.spec.protocol,
                         perturbations=condition.spec.perturbations, controller=controller,
                         seed=SeedChoice(self.seed, index), key_version=key_version)
                 for condition in self.conditions
+                if not conditions or condition.id in conditions
                 for controller in condition.spec.controllers
+                if not labels or controller.label in labels
                 for index in range(controller.seeds or self.seeds)]
+
+    def labels(self) -> set[str]:
+        """The controller labels of every condition."""
+        return {controller.label for condition in self.conditions
+                for controller in condition.spec.controllers}
 
 
 def read_toml(path: Path) -> dict[str, Any]:

@@ -56,6 +56,7 @@ STUDY_SCENARIOS = frozenset({"aec_sensitivity", "aec_sensitivity_reset",
 #: The study's insults that read one of the paper's by its pixel figure (18 px for a tilt
 #: of 6 deg: 3 px a degree, where f = 257 px gives 4.5), against the paper's value.
 PIXEL_READINGS = {"tilt 1.34": "tilt 2"}
+_COMPARED = PAPER_SCENARIOS | STUDY_SCENARIOS
 
 
 def paper_values(scenario: str, plugin: str, insult: str, backend: str, trained: bool
@@ -63,7 +64,7 @@ def paper_values(scenario: str, plugin: str, insult: str, backend: str, trained:
     """What the paper reports for a row of one of its own runs, if anything: the AEC
     trained under an insult on the planar scene (any of its variants, in the study's
     scenarios), and the random policy."""
-    if scenario not in PAPER_SCENARIOS | STUDY_SCENARIOS or backend != "planar":
+    if scenario not in _COMPARED or backend != "planar":
         return ()
     if scenario in STUDY_SCENARIOS:
         insult = PIXEL_READINGS.get(insult, insult)
