@@ -31,11 +31,12 @@ def test_the_shortened_paper_runs_from_one_command(tmp_path: Path) -> None:
                             "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
                            timeout=600)
     assert board.returncode == 0, board.stderr
-    beyond = {path.stem for path in scenario_files([SCENARIOS / "beyond.toml"])}
+    own_suites = {path.stem for suite in ("beyond.toml", "aec_sensitivity_study.toml")
+                  for path in scenario_files([SCENARIOS / suite])}
     published = {p.name for p in (REPO / "leaderboard").glob("*.csv")
                  if not p.stem.endswith(("_landscape", "_fixation"))  # probes of stored runs
                  and p.stem != "ppo"  # a model first
-                 and p.stem not in beyond}  # fixed schedules: their own suite
+                 and p.stem not in own_suites}  # fixed schedules, the study: suites of their own
     assert published <= {p.name for p in (tmp_path / "board").glob("*.csv")}
     rerun = subprocess.run([sys.executable, "-m", "vbench", "run", str(SCENARIOS / "paper.toml"),
                             *SHORT, "--jobs", "2"], cwd=tmp_path, capture_output=True,
