@@ -13,6 +13,10 @@ layout. CPU only; needs ``pip install 'vbench[rl]'``.
 
 from __future__ import annotations
 
+# isort: off
+# vbench first: importing it pins NumPy's and PyTorch's kernels before they load
+import vbench.gym  # noqa: F401 - registers vbench/Vergence-v0 and its variants
+# isort: on
 import argparse
 import time
 from pathlib import Path
@@ -23,8 +27,6 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
-
-import vbench.gym  # noqa: F401 - registers vbench/Vergence-v0 and its variants
 
 #: The observation layout the policy is trained on (scenarios/ppo.toml repeats it).
 LAYOUT: dict[str, Any] = {"observation": "stereo", "window": 128, "levels": 2}

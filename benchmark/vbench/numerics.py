@@ -16,7 +16,12 @@ NumPy names its AVX-512 targets by version: from 2.4 they are the groups ``X86_V
 on, so 2.4 kept its AVX-512 loops under the older names ``AVX512F``, ``AVX512_SKX``...).
 The version is read from the installed metadata, without importing NumPy.
 
-The variables must be set before NumPy, OpenBLAS or Numba load: ``import vbench`` sets
+PyTorch (the ``rl`` extra's policies) dispatches the same way, in three libraries: ATen's
+own kernels, oneDNN and MKL; each is held to AVX2 (MKL by its conditional numerical
+reproducibility). Unpinned, PPO's 300,000 steps from seed 0 scored 13.9 deg on an AVX-512
+EPYC, and 1.99 pinned (examples/ppo_vergence.py).
+
+The variables must be set before NumPy, OpenBLAS, Numba or PyTorch load: ``import vbench`` sets
 them (a value the user set wins), the local pool's workers inherit them, and the Ray
 executor passes them to its tasks. A process that loaded NumPy before vbench keeps the
 kernels it chose; its runs in that process may then differ on another kind of CPU.
@@ -34,6 +39,13 @@ HASWELL = {
     "OPENBLAS_CORETYPE": "Haswell",
     "NUMBA_CPU_NAME": "haswell",
     "NUMBA_CPU_FEATURES": "",  # the model's features only, not the host's (AVX-512)
+}
+
+#: PyTorch's kernels held to AVX2: ATen's dispatch, oneDNN's instruction set, MKL's code path.
+TORCH_AVX2 = {
+    "ATEN_CPU_CAPABILITY": "avx2",
+    "ONEDNN_MAX_CPU_ISA": "AVX2",
+    "MKL_CBWR": "AVX2",
 }
 
 #: NumPy's AVX-512 dispatch targets, from 2.4 on and before it.
@@ -90,7 +102,7 @@ def pinned_variables() -> dict[str, str]:
     """The environment that pins this machine's kernels (none where it cannot)."""
     if not _has_haswell_level():
         return {}
-    return {**HASWELL, "NPY_DISABLE_CPU_FEATURES": numpy_avx512_targets()}
+    return {**HASWELL, **TORCH_AVX2, "NPY_DISABLE_CPU_FEATURES": numpy_avx512_targets()}
 
 
 def pin_numerics() -> None:

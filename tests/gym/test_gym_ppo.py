@@ -20,7 +20,8 @@ require("stable_baselines3", "rl")  # looked up, not imported: torch loads in th
 REPO = Path(__file__).resolve().parents[2]
 TIMESTEPS = 300_000
 #: Measured (seed 0), test medians, on the env's one-BLAS-thread frames: 200k steps 2.68
-#: deg, 300k 2.12 (10 min on 2 cores); the random policy 6.76. Diverging to 0 deg (the
+#: deg, 300k 2.12 (10 min on 2 cores), 1.99 with PyTorch pinned to AVX2 (vbench.numerics;
+#: unpinned, AVX-512 gave 13.9); the random policy 6.76. Diverging to 0 deg (the
 #: blind policy) scores 3.21, the depths spanning 0.5-2 m; the bar is below it, so the
 #: policy must use what it sees. (On the earlier frames: 100k 2.83 and 3.40 on two
 #: machines, 200k 2.17, 400k 1.28.)

@@ -1,6 +1,6 @@
 """The AEC sensitivity study, shortened (--set over every file): every variant and
 condition of its four scenarios runs from the suite, and the leaderboard tables them.
-The study's own runs (300 jobs of 100,000 iterations) stay out of CI."""
+The study's own runs (490 jobs of 100,000 iterations) stay out of CI."""
 
 from __future__ import annotations
 
@@ -18,7 +18,8 @@ CONDITIONS = {"clean", "tilt2", "blur4", "blur4-support2", "roll5", "pan2"}
 #: aec_sensitivity's own: the paper's tilt 2 read by its pixels (6 px, 1.34 deg), and tilt -2
 READINGS = {"tilt2-as-6px", "tilt-2"}
 VARIANTS = {"aec-default", "aec-basis0.003", "aec-basis0.01", "aec-basis0.1", "aec-basis0.5",
-            "aec-rates0.05", "aec-actor0.05", "aec-gram-exact"}
+            "aec-rates0.05", "aec-actor0.05", "aec-gram-exact", "aec-basis0.003-actor0.05",
+            "aec-basis0.01-actor0.05"}
 
 
 @pytest.mark.slow
@@ -28,7 +29,7 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
                           "--no-progress"], cwd=tmp_path, capture_output=True, text=True,
                          timeout=1200)
     assert run.returncode == 0, run.stderr[-3000:]
-    assert "82 finished, 0 failed, 0 skipped (already finished) in 4 scenarios" in run.stderr
+    assert "98 finished, 0 failed, 0 skipped (already finished) in 4 scenarios" in run.stderr
     board = subprocess.run([sys.executable, "-m", "vbench", "leaderboard", "--out", "board",
                             "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
                            timeout=600)

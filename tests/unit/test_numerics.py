@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from support import require
 
 from vbench import numerics
 
@@ -74,3 +75,23 @@ def test_the_libraries_load_the_pinned_kernels() -> None:
     assert kernels["numba"] == ["haswell", ""]
     assert kernels["numpy_avx512"] == []
     assert kernels["openblas"] and set(kernels["openblas"]) == {"Haswell"}
+
+
+#: Imports vbench first in a fresh interpreter, then reports ATen's dispatch level.
+TORCH_REPORT = """
+import vbench
+import torch
+print(torch.backends.cpu.get_cpu_capability())
+"""
+
+
+@pytest.mark.skipif(not X86_64 or not numerics.pinned_variables(),
+                    reason="the pinned kernels are those of an x86-64 CPU with AVX2 and FMA")
+def test_torch_loads_its_avx2_kernels() -> None:
+    """PyTorch (the rl extra) dispatches AVX2, not AVX-512, after ``import vbench``."""
+    require("torch", "rl")
+    environment = {name: value for name, value in os.environ.items()
+                   if name not in numerics.pinned_variables()}
+    report = subprocess.run([sys.executable, "-c", TORCH_REPORT], env=environment,
+                            capture_output=True, text=True, check=True)
+    assert report.stdout.strip() == "AVX2"
