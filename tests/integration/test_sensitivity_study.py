@@ -1,6 +1,6 @@
 """The AEC sensitivity study, shortened (--set over every file): every variant and
-condition of its four scenarios runs from the suite, and the leaderboard tables them.
-The study's own runs (490 jobs of 100,000 iterations) stay out of CI."""
+condition of its five scenarios runs from the suite, and the leaderboard tables them.
+The study's own runs (505 jobs of 100,000 iterations) stay out of CI."""
 
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
                           "--no-progress"], cwd=tmp_path, capture_output=True, text=True,
                          timeout=1200)
     assert run.returncode == 0, run.stderr[-3000:]
-    assert "98 finished, 0 failed, 0 skipped (already finished) in 4 scenarios" in run.stderr
+    assert "101 finished, 0 failed, 0 skipped (already finished) in 5 scenarios" in run.stderr
     board = subprocess.run([sys.executable, "-m", "vbench", "leaderboard", "--out", "board",
                             "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
                            timeout=600)
@@ -43,3 +43,6 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
     for setup in ("reset", "surround", "textures"):
         with (tmp_path / "board" / f"aec_sensitivity_{setup}.csv").open() as table:
             assert {row["condition"] for row in csv.DictReader(table)} == CONDITIONS
+    with (tmp_path / "board" / "aec_sensitivity_start.csv").open() as table:
+        assert {row["condition"] for row in csv.DictReader(table)} == {
+            "tilt2", "clean", "tilt2-start0-3"}
