@@ -1,6 +1,6 @@
 """The AEC sensitivity study, shortened (--set over every file): every variant and
-condition of its five scenarios runs from the suite, and the leaderboard tables them.
-The study's own runs (505 jobs of 100,000 iterations) stay out of CI."""
+condition of its six scenarios runs from the suite, and the leaderboard tables them.
+The study's own runs (455 jobs of 100,000 iterations) stay out of CI."""
 
 from __future__ import annotations
 
@@ -18,8 +18,8 @@ CONDITIONS = {"clean", "tilt2", "blur4", "blur4-support2", "roll5", "pan2"}
 #: aec_sensitivity's own: the paper's tilt 2 read by its pixels (6 px, 1.34 deg), and tilt -2
 READINGS = {"tilt2-as-6px", "tilt-2"}
 VARIANTS = {"aec-default", "aec-basis0.003", "aec-basis0.01", "aec-basis0.1", "aec-basis0.5",
-            "aec-rates0.05", "aec-actor0.05", "aec-gram-exact", "aec-basis0.003-actor0.05",
-            "aec-basis0.01-actor0.05"}
+            "aec-rates0.05", "aec-actor0.05", "aec-gram-exact"}
+COMBINED = {"aec-basis0.003-actor0.05", "aec-basis0.01-actor0.05"}
 
 
 @pytest.mark.slow
@@ -29,7 +29,7 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
                           "--no-progress"], cwd=tmp_path, capture_output=True, text=True,
                          timeout=1200)
     assert run.returncode == 0, run.stderr[-3000:]
-    assert "101 finished, 0 failed, 0 skipped (already finished) in 5 scenarios" in run.stderr
+    assert "91 finished, 0 failed, 0 skipped (already finished) in 6 scenarios" in run.stderr
     board = subprocess.run([sys.executable, "-m", "vbench", "leaderboard", "--out", "board",
                             "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
                            timeout=600)
@@ -43,6 +43,10 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
     for setup in ("reset", "surround", "textures"):
         with (tmp_path / "board" / f"aec_sensitivity_{setup}.csv").open() as table:
             assert {row["condition"] for row in csv.DictReader(table)} == CONDITIONS
+    with (tmp_path / "board" / "aec_sensitivity_combined.csv").open() as table:
+        assert {(row["condition"], row["controller"]) for row in csv.DictReader(table)} == {
+            (condition, variant) for condition in ("tilt2", "blur4", "clean")
+            for variant in COMBINED}
     with (tmp_path / "board" / "aec_sensitivity_start.csv").open() as table:
         assert {row["condition"] for row in csv.DictReader(table)} == {
             "tilt2", "clean", "tilt2-start0-3"}
