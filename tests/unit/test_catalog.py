@@ -11,10 +11,13 @@ import pytest
 from support import SCENARIOS
 
 from vbench._cli.cli import main
+from vbench._cli.commands.scenarios_command import _print
 from vbench._engine.scenario import load_scenario
 from vbench._engine.suite import scenario_files
 from vbench._host.plugins import Registry
 from vbench._shipping import catalog
+from vbench._shipping.catalog_summary import ShippedScenario
+from vbench._shipping.estimates import reference_rates
 from vbench.errors import ScenarioError
 
 
@@ -69,6 +72,15 @@ def test_scenarios_lists_jobs_and_cost(capsys: pytest.CaptureFixture[str],
     assert listed["tilt_sweep"]["jobs"] == 40 and listed["tilt_sweep"]["core_hours"] > 0.5
     assert listed["paper"]["kind"] == "suite" and listed["paper"]["jobs"] == 610
     assert listed["control"]["description"].startswith("AEC, no perturbation")
+
+
+def test_a_problem_naming_a_path_is_printed_as_it_is(capsys: pytest.CaptureFixture[str]) -> None:
+    # a suite naming a scenario file that is gone: the message holds "[/path: ...]", which
+    # rich would read as a closing tag
+    broken = ShippedScenario("mine", "suite", "my suite", "/x/mine.toml", None, None,
+                             "/x/gone.toml: scenario file not found")
+    _print([broken], reference_rates())
+    assert "[/x/gone.toml: scenario file not found]" in capsys.readouterr().out
 
 
 def test_copy_starts_your_own(tmp_path: Path, registry: Registry,

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import click
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from vbench._cli.commands.options import DEFAULT_DB
@@ -56,11 +57,12 @@ def _print(items: list[ShippedScenario], rates: Rates) -> None:
     for item in items:
         hours = "?" if item.core_hours is None else f"{item.core_hours:.2f}"
         text = item.description + (f" [{item.problem}]" if item.problem else "")
-        table.add_row(item.name, item.kind, "?" if item.jobs is None else str(item.jobs),
-                      hours, text)
+        table.add_row(escape(item.name), item.kind,
+                      "?" if item.jobs is None else str(item.jobs), hours, escape(text))
     console = Console(width=200)
     console.print(table)
-    console.print(f"core-hours: one CPU per job, at the seconds per iteration of {rates.source}",
+    console.print("core-hours: one CPU per job, at the seconds per iteration of "
+                  f"{escape(rates.source)}",
                   highlight=False)
 
 
