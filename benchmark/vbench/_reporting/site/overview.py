@@ -24,9 +24,11 @@ HEADLINE_METRIC = catalog.SITE_KEY[0].name
 PREFERRED = ("control", "random_baseline", "pan_sweep", "blur_sweep", "roll_sweep",
              "tilt_sweep", "classic_blur", "classic_roll", "classic_tilt", "classic_pan",
              "backends", "backends_trained", "ppo")
-#: Shipped scenarios that vary the AEC or the protocol rather than compare controllers.
+#: Shipped scenarios that vary the AEC or the protocol rather than compare controllers
+#: (the study's random walk probes learned bases: its test scores no controller's vergence).
 OWN_PAGE_ONLY = frozenset({"aec_rates", "control_starts_0_10", "textured_pan_sweep",
-                           "adaptation", "control_under_insults", "smoke"}) | STUDY_SCENARIOS
+                           "adaptation", "control_under_insults", "smoke",
+                           "aec_sensitivity_random_walk"}) | STUDY_SCENARIOS
 #: How the insults are ordered: clean first, then the paper's order.
 INSULT_ORDER = ("clean", "pan", "blur", "roll", "tilt")
 
