@@ -53,7 +53,8 @@ PAPER_SCENARIOS = frozenset({"control", "pan_sweep", "blur_sweep", "roll_sweep",
 #: against the paper's values (the AEC sensitivity study).
 STUDY_SCENARIOS = frozenset({"aec_sensitivity", "aec_sensitivity_reset",
                              "aec_sensitivity_surround", "aec_sensitivity_textures",
-                             "aec_sensitivity_start", "aec_sensitivity_combined"})
+                             "aec_sensitivity_start", "aec_sensitivity_combined",
+                             "aec_sensitivity_walk_first"})
 #: The study's insults that read one of the paper's by its pixel figure (18 px for a tilt
 #: of 6 deg: 3 px a degree, where f = 257 px gives 4.5), against the paper's value.
 PIXEL_READINGS = {"tilt 1.34": "tilt 2"}
