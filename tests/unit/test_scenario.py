@@ -299,16 +299,20 @@ def test_set_override_errors(tmp_path: Path, registry: Registry) -> None:
 
 
 CONTROL_STATES = "results/artifacts/control/default/aec/seed{seed}/controller_state"
+#: The states the shipped scenarios start from: the control's (the adaptation scenarios)
+#: and the sensitivity study's random walk under tilt 2 (aec_sensitivity_walk_first).
+START_STATES = (CONTROL_STATES, "results/artifacts/aec_sensitivity_random_walk/tilt2/"
+                "aec-random-walk/seed{seed}/controller_state")
 
 
 @pytest.fixture
 def control_states(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    """A working folder where the control's saved states are (the adaptation scenarios
-    start from them)."""
-    for seed in range(5):
-        state = tmp_path / CONTROL_STATES.format(seed=seed)
-        state.parent.mkdir(parents=True)
-        state.write_bytes(b"")
+    """A working folder where every state a shipped scenario starts from is."""
+    for states in START_STATES:
+        for seed in range(5):
+            state = tmp_path / states.format(seed=seed)
+            state.parent.mkdir(parents=True)
+            state.write_bytes(b"")
     monkeypatch.chdir(tmp_path)
     return tmp_path
 
