@@ -1,6 +1,6 @@
 """The AEC sensitivity study, shortened (--set over every file): every variant and
 condition of its eight scenarios runs from the suite, and the leaderboard tables them.
-The study's own runs (475 jobs of 100,000 iterations) stay out of CI."""
+The study's own runs (490 jobs of 100,000 iterations) stay out of CI."""
 
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
                           "--no-progress"], cwd=tmp_path, capture_output=True, text=True,
                          timeout=1200)
     assert run.returncode == 0, run.stderr[-3000:]
-    assert "95 finished, 0 failed, 0 skipped (already finished) in 8 scenarios" in run.stderr
+    assert "98 finished, 0 failed, 0 skipped (already finished) in 8 scenarios" in run.stderr
     board = subprocess.run([sys.executable, "-m", "vbench", "leaderboard", "--out", "board",
                             "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
                            timeout=600)
@@ -53,4 +53,6 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
     with (tmp_path / "board" / "aec_sensitivity_random_walk.csv").open() as table:
         assert {row["condition"] for row in csv.DictReader(table)} == {"tilt2", "tilt-2", "clean"}
     with (tmp_path / "board" / "aec_sensitivity_walk_first.csv").open() as table:
-        assert [row["controller"] for row in csv.DictReader(table)] == ["aec-walk-first"]
+        assert {(row["condition"], row["controller"]) for row in csv.DictReader(table)} == {
+            (condition, start) for condition in ("tilt2", "clean")
+            for start in ("aec-walk-first", "aec-walk-first-from-clean")}

@@ -300,9 +300,11 @@ def test_set_override_errors(tmp_path: Path, registry: Registry) -> None:
 
 CONTROL_STATES = "results/artifacts/control/default/aec/seed{seed}/controller_state"
 #: The states the shipped scenarios start from: the control's (the adaptation scenarios)
-#: and the sensitivity study's random walk under tilt 2 (aec_sensitivity_walk_first).
-START_STATES = (CONTROL_STATES, "results/artifacts/aec_sensitivity_random_walk/tilt2/"
-                "aec-random-walk/seed{seed}/controller_state")
+#: and the sensitivity study's random walks under tilt 2 and clean
+#: (aec_sensitivity_walk_first).
+START_STATES = (CONTROL_STATES, *(f"results/artifacts/aec_sensitivity_random_walk/{walk}/"
+                                  "aec-random-walk/seed{seed}/controller_state"
+                                  for walk in ("tilt2", "clean")))
 
 
 @pytest.fixture

@@ -74,7 +74,7 @@ OUTSIDE_THE_SUITE = {"ppo"}
 
 
 def test_the_two_suites_name_every_published_scenario(registry: Registry) -> None:
-    # and the sensitivity study, a suite of its own (475 jobs of 100,000 iterations)
+    # and the sensitivity study, a suite of its own (490 jobs of 100,000 iterations)
     names = {path.stem for path in scenario_files([SCENARIOS / "paper.toml",
                                                    SCENARIOS / "beyond.toml",
                                                    SCENARIOS / "aec_sensitivity_study.toml"])}
