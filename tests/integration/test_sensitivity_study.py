@@ -34,25 +34,24 @@ def test_the_shortened_study_runs_and_tables_every_variant(tmp_path: Path) -> No
                             "--no-figures"], cwd=tmp_path, capture_output=True, text=True,
                            timeout=600)
     assert board.returncode == 0, board.stderr
-    with (tmp_path / "board" / "aec_sensitivity.csv").open() as table:
-        rows = list(csv.DictReader(table))
-    assert {(row["condition"], row["controller"]) for row in rows} == {
+    def cells(scenario: str) -> set[tuple[str, str]]:
+        """(condition, controller) of every row of ``scenario``'s table."""
+        with (tmp_path / "board" / f"{scenario}.csv").open() as table:
+            return {(row["condition"], row["controller"]) for row in csv.DictReader(table)}
+
+    def conditions(scenario: str) -> set[str]:
+        return {condition for condition, _ in cells(scenario)}
+
+    assert cells("aec_sensitivity") == {
         (condition, variant) for condition in CONDITIONS | READINGS for variant in VARIANTS}
     page = (tmp_path / "board" / "aec_sensitivity.html").read_text()
     assert "test ~0.25, AME ~1" in page  # the paper's tilt 2 and blur 4 beside the variants
     for setup in ("reset", "surround", "textures"):
-        with (tmp_path / "board" / f"aec_sensitivity_{setup}.csv").open() as table:
-            assert {row["condition"] for row in csv.DictReader(table)} == CONDITIONS
-    with (tmp_path / "board" / "aec_sensitivity_combined.csv").open() as table:
-        assert {(row["condition"], row["controller"]) for row in csv.DictReader(table)} == {
-            (condition, variant) for condition in ("tilt2", "blur4", "clean")
-            for variant in COMBINED}
-    with (tmp_path / "board" / "aec_sensitivity_start.csv").open() as table:
-        assert {row["condition"] for row in csv.DictReader(table)} == {
-            "tilt2", "clean", "tilt2-start0-3"}
-    with (tmp_path / "board" / "aec_sensitivity_random_walk.csv").open() as table:
-        assert {row["condition"] for row in csv.DictReader(table)} == {"tilt2", "tilt-2", "clean"}
-    with (tmp_path / "board" / "aec_sensitivity_walk_first.csv").open() as table:
-        assert {(row["condition"], row["controller"]) for row in csv.DictReader(table)} == {
-            (condition, start) for condition in ("tilt2", "clean")
-            for start in ("aec-walk-first", "aec-walk-first-from-clean")}
+        assert conditions(f"aec_sensitivity_{setup}") == CONDITIONS
+    assert cells("aec_sensitivity_combined") == {
+        (condition, variant) for condition in ("tilt2", "blur4", "clean") for variant in COMBINED}
+    assert conditions("aec_sensitivity_start") == {"tilt2", "clean", "tilt2-start0-3"}
+    assert conditions("aec_sensitivity_random_walk") == {"tilt2", "tilt-2", "clean"}
+    assert cells("aec_sensitivity_walk_first") == {
+        (condition, start) for condition in ("tilt2", "clean")
+        for start in ("aec-walk-first", "aec-walk-first-from-clean")}

@@ -308,7 +308,7 @@ START_STATES = (CONTROL_STATES, *(f"results/artifacts/aec_sensitivity_random_wal
 
 
 @pytest.fixture
-def control_states(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+def start_states(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     """A working folder where every state a shipped scenario starts from is."""
     for states in START_STATES:
         for seed in range(5):
@@ -319,7 +319,7 @@ def control_states(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     return tmp_path
 
 
-def test_the_shipped_scenarios_validate(registry: Registry, control_states: Path) -> None:
+def test_the_shipped_scenarios_validate(registry: Registry, start_states: Path) -> None:
     from support import SCENARIOS
 
     from vbench._engine.suite import scenario_files
@@ -354,7 +354,7 @@ PUBLISHED_KEYS = {
 
 
 def test_every_shipped_scenario_keeps_its_published_job_keys(registry: Registry,
-                                                             control_states: Path) -> None:
+                                                             start_states: Path) -> None:
     from support import SCENARIOS
 
     old_draw = ['protocol.test.texture_draw="replacement"']
@@ -409,7 +409,7 @@ def test_a_missing_start_file_is_named_once_per_key(registry: Registry, tmp_path
 
 
 def test_job_keys_stay_what_stored_runs_were_keyed_by(registry: Registry,
-                                                       control_states: Path) -> None:
+                                                       start_states: Path) -> None:
     """A job's key is its identity in a results database: if it changes, a rerun trains
     every stored job again instead of resuming. This is the key control.toml's first job
     has been stored under (a database written before ``protocol.train.enabled`` existed
@@ -499,7 +499,7 @@ def test_a_test_too_short_for_its_set_is_warned_about(tmp_path: Path,
 
 
 def test_no_shipped_scenario_tests_on_part_of_its_set(registry: Registry,
-                                                      control_states: Path) -> None:
+                                                      start_states: Path) -> None:
     from support import SCENARIOS
 
     from vbench._engine.suite import scenario_files
