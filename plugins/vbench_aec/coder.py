@@ -36,6 +36,7 @@ class SparseCoder:
         self._features = np.empty(bases, np.float32)
         self._inverse_norms = np.empty(bases, np.float32)
         self._scratch = np.zeros((bases, bases), np.float32)
+        self._transposed = np.empty((bases, bases), np.float32)
         self._used = np.zeros(bases, np.bool_)
         #: per-patch weights of the error and the features (None: every patch alike)
         self.weights = None if weights is None else np.asarray(weights, np.float32)
@@ -95,7 +96,7 @@ class SparseCoder:
             self.refresh_gram()
         else:
             update_gram(self.gram, self._corr, self._atoms, self._merged, step,
-                        self._inverse_norms, self._scratch, self._used)
+                        self._inverse_norms, self._scratch, self._transposed, self._used)
 
     def load(self, dictionary: np.ndarray, gram: np.ndarray, updates: int) -> None:
         """Take a saved dictionary, its Gram matrix and update count (to continue exactly)."""

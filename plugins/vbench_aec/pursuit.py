@@ -125,9 +125,32 @@ def learn_atoms(dictionary: np.ndarray, residual: np.ndarray, atoms: np.ndarray,
 
 
 @numba.njit(cache=True, fastmath=True)
+def _transpose(source: np.ndarray, target: np.ndarray) -> None:
+    """target = source^T (square), by 8 x 8 blocks at unsigned flat offsets: each block
+    reads eight contiguous runs and writes eight (a strided read per element, as a plain
+    transposed pass makes, is what the Gram update paid for most)."""
+    count = source.shape[0]
+    n = np.uint64(count)
+    src = source.ravel()
+    dst = target.ravel()
+    full = count - count % 8
+    for first_row in range(0, full, 8):
+        for first_col in range(0, full, 8):
+            for a in range(8):
+                read = np.uint64((first_row + a) * count + first_col)
+                write = np.uint64(first_col * count + first_row + a)
+                for b in range(8):
+                    dst[write + np.uint64(b) * n] = src[read + np.uint64(b)]
+    for i in range(count):
+        for j in range(full, count):
+            target[j, i] = source[i, j]
+            target[i, j] = source[j, i]
+
+
+@numba.njit(cache=True, fastmath=True)
 def update_gram(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray, merged: np.ndarray,
                 rate: float, inverse_norms: np.ndarray, scratch: np.ndarray,
-                used: np.ndarray) -> None:
+                transposed: np.ndarray, used: np.ndarray) -> None:
     """The Gram matrix after :func:`learn_atoms`, to first order in the rate.
 
     With b_j = sum_p a_pj e_p and W[j, i] = phi_i . b_j = sum_p a_pj (Phi^T e_p)_i (the
@@ -135,25 +158,31 @@ def update_gram(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray, merged: n
     (G_ij + rate (W_ij + W_ji) + rate^2 b_i . b_j) n_i n_j, n = ``inverse_norms``. This
     drops the rate^2 term (about 1e-5 a step at most), keeps the diagonal at 1, and is
     refreshed exactly now and then. ``scratch`` (atoms x atoms) must be all zero and
-    ``used`` (atoms, bool) all false; both are left so.
+    ``used`` (atoms, bool) all false; both are left so. ``transposed`` (atoms x atoms)
+    receives W^T, so that the pass over G reads every matrix row by row.
     """
     patches, steps = atoms.shape
     count = gram.shape[0]
+    n = np.uint64(count)
+    rows = scratch.ravel()
+    correlations = corr.ravel()
     for p in range(patches):
-        row = corr[p]
+        source = np.uint64(p) * n
         for s in range(steps):
             a = merged[p, s]
             if a != 0.0:
                 k = atoms[p, s]
                 used[k] = True
-                target = scratch[k]
+                target = np.uint64(k) * n
                 for i in range(count):
-                    target[i] += a * row[i]
+                    at = np.uint64(i)
+                    rows[target + at] += a * correlations[source + at]
+    _transpose(scratch, transposed)
     c = np.float32(rate)
     for i in range(count):
         ni = inverse_norms[i]
         for j in range(count):
-            gram[i, j] = (gram[i, j] + c * (scratch[i, j] + scratch[j, i])) \
+            gram[i, j] = (gram[i, j] + c * (scratch[i, j] + transposed[i, j])) \
                 * (ni * inverse_norms[j])
         gram[i, i] = 1.0
     for k in range(count):

@@ -4,11 +4,18 @@ from __future__ import annotations
 
 import itertools
 
+import numba
 import numpy as np
 import pytest
 
 from vbench_aec.coder import SparseCoder
-from vbench_aec.pursuit import learn_atoms, matching_pursuit, summarise, update_gram
+from vbench_aec.pursuit import (
+    _transpose,
+    learn_atoms,
+    matching_pursuit,
+    summarise,
+    update_gram,
+)
 
 
 def dictionary(atoms: int, dims: int, seed: int) -> np.ndarray:
@@ -110,6 +117,71 @@ def test_first_order_gram_update_tracks_the_exact_gram() -> None:
     np.testing.assert_allclose(coder.gram, exact, atol=1e-6)
 
 
+@numba.njit(fastmath=True)
+def strided_gram_update(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray,
+                        merged: np.ndarray, rate: float, inverse_norms: np.ndarray) -> None:
+    """The update written plainly: W by 2-D indexing, then one pass reading W^T by a
+    strided index (the kernel before the blocked transpose)."""
+    count = gram.shape[0]
+    scratch = np.zeros((count, count), np.float32)
+    for p in range(atoms.shape[0]):
+        for s in range(atoms.shape[1]):
+            a = merged[p, s]
+            if a != 0.0:
+                for i in range(count):
+                    scratch[atoms[p, s], i] += a * corr[p, i]
+    c = np.float32(rate)
+    for i in range(count):
+        ni = inverse_norms[i]
+        for j in range(count):
+            gram[i, j] = (gram[i, j] + c * (scratch[i, j] + scratch[j, i])) \
+                * (ni * inverse_norms[j])
+        gram[i, i] = 1.0
+
+
+@pytest.mark.parametrize("size", [1, 7, 8, 20, 37, 288])
+def test_the_blocked_transpose_is_a_transpose(size: int) -> None:
+    source = np.random.default_rng(size).standard_normal((size, size)).astype(np.float32)
+    target = np.full_like(source, np.nan)
+    _transpose(source, target)
+    np.testing.assert_array_equal(target, source.T)
+
+
+@pytest.mark.parametrize(("atoms", "dims", "patches", "steps"),
+                         [(37, 16, 9, 3), (288, 128, 81, 10)])
+def test_the_gram_update_is_its_formula_bit_for_bit(atoms: int, dims: int, patches: int,
+                                                    steps: int) -> None:
+    """The kernel gives the bits of the plain pass over (G + rate (W + W^T)) n n^T, and
+    that formula to float32's precision."""
+    rng = np.random.default_rng(atoms)
+    coder = SparseCoder(atoms, dims, patches, steps, rng, gram_refresh=10**6)
+    for _ in range(5):
+        coder.encode(rng.standard_normal((patches, dims)).astype(np.float32))
+        coder.learn(0.2)
+    coder.encode(rng.standard_normal((patches, dims)).astype(np.float32))
+    rate = 0.2 / patches
+    inverse = np.empty(atoms, np.float32)
+    assert learn_atoms(coder.dictionary, coder.residual(), coder._atoms, coder._merged, rate,
+                       inverse) > 0
+    w = np.zeros((atoms, atoms), np.float32)
+    for p in range(patches):
+        for s in range(steps):
+            if coder._merged[p, s] != 0.0:
+                w[coder._atoms[p, s]] += coder._merged[p, s] * coder._corr[p]
+    before = coder.gram.copy()
+    scratch, used = np.zeros_like(w), np.zeros(atoms, np.bool_)
+    update_gram(coder.gram, coder._corr, coder._atoms, coder._merged, rate, inverse, scratch,
+                np.empty_like(w), used)
+    assert not scratch.any() and not used.any()
+    plain = before.copy()
+    strided_gram_update(plain, coder._corr, coder._atoms, coder._merged, rate, inverse)
+    np.testing.assert_array_equal(coder.gram, plain)
+    formula = (before + np.float32(rate) * (w + w.T)) * np.outer(inverse, inverse)
+    np.fill_diagonal(formula, 1.0)
+    np.testing.assert_allclose(coder.gram, formula, rtol=0, atol=1e-6)
+    assert np.abs(coder.gram - before).max() > 1e-4  # the update moved it
+
+
 def test_the_gram_is_refreshed_on_schedule() -> None:
     rng = np.random.default_rng(4)
     coder = SparseCoder(bases=40, dims=16, patches=9, steps=3, rng=rng, gram_refresh=3)
@@ -128,7 +200,7 @@ def test_kernels_reject_nothing_silently_on_a_zero_patch() -> None:
                        inverse) == 0
     scratch, used = np.zeros((20, 20), np.float32), np.zeros(20, np.bool_)
     update_gram(coder.gram, coder._corr, coder._atoms, coder._merged, 0.1, inverse, scratch,
-                used)
+                np.empty_like(scratch), used)
     assert not scratch.any() and not used.any()
 
 
