@@ -20,8 +20,8 @@ from vbench._host.plugins import Registry
 #: moves them makes every new store's runs run again.
 VERSION2_KEYS = {
     "control.toml": "15ddb0276b02c857",
-    "recovery.toml": "65dbb4c701702f7d",
-    "drift.toml": "5bd1b6591548186c",
+    "recovery.toml": "d9f925c3fbaee620",
+    "drift.toml": "71a68a96693952bf",
     "scene3d.toml": "79aa479bf35a5cac",
 }
 
