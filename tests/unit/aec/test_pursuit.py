@@ -119,9 +119,10 @@ def test_first_order_gram_update_tracks_the_exact_gram() -> None:
 
 @numba.njit(fastmath=True)
 def strided_gram_update(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray,
-                        merged: np.ndarray, rate: float, inverse_norms: np.ndarray) -> None:
+                        merged: np.ndarray, rate: float, inverse_norms: np.ndarray
+                        ) -> np.ndarray:
     """The update written plainly: W by 2-D indexing, then one pass reading W^T by a
-    strided index (the kernel before the blocked transpose)."""
+    strided index (the kernel before the blocked transpose). Returns W."""
     count = gram.shape[0]
     scratch = np.zeros((count, count), np.float32)
     for p in range(atoms.shape[0]):
@@ -137,6 +138,7 @@ def strided_gram_update(gram: np.ndarray, corr: np.ndarray, atoms: np.ndarray,
             gram[i, j] = (gram[i, j] + c * (scratch[i, j] + scratch[j, i])) \
                 * (ni * inverse_norms[j])
         gram[i, i] = 1.0
+    return scratch
 
 
 @pytest.mark.parametrize("size", [1, 7, 8, 20, 37, 288])
@@ -163,18 +165,13 @@ def test_the_gram_update_is_its_formula_bit_for_bit(atoms: int, dims: int, patch
     inverse = np.empty(atoms, np.float32)
     assert learn_atoms(coder.dictionary, coder.residual(), coder._atoms, coder._merged, rate,
                        inverse) > 0
-    w = np.zeros((atoms, atoms), np.float32)
-    for p in range(patches):
-        for s in range(steps):
-            if coder._merged[p, s] != 0.0:
-                w[coder._atoms[p, s]] += coder._merged[p, s] * coder._corr[p]
     before = coder.gram.copy()
-    scratch, used = np.zeros_like(w), np.zeros(atoms, np.bool_)
+    scratch, used = np.zeros_like(before), np.zeros(atoms, np.bool_)
     update_gram(coder.gram, coder._corr, coder._atoms, coder._merged, rate, inverse, scratch,
-                np.empty_like(w), used)
+                np.empty_like(before), used)
     assert not scratch.any() and not used.any()
     plain = before.copy()
-    strided_gram_update(plain, coder._corr, coder._atoms, coder._merged, rate, inverse)
+    w = strided_gram_update(plain, coder._corr, coder._atoms, coder._merged, rate, inverse)
     np.testing.assert_array_equal(coder.gram, plain)
     formula = (before + np.float32(rate) * (w + w.T)) * np.outer(inverse, inverse)
     np.fill_diagonal(formula, 1.0)
